@@ -1,0 +1,65 @@
+// Choosing an OpenCL device. This header does not need the OpenCL headers.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace clshade {
+
+struct DeviceInfo {
+  std::size_t platform_index = 0;
+  std::size_t device_index = 0;
+  std::string platform_name;
+  std::string device_name;
+  std::string driver_version;
+  std::string device_version;     // e.g. "OpenCL 3.0 PoCL ..."
+  std::string opencl_c_version;   // e.g. "OpenCL C 1.2 PoCL"
+  bool is_gpu = false;
+  bool is_cpu = false;
+  bool has_fp64 = false;
+  unsigned compute_units = 0;
+  unsigned preferred_vector_width_float = 1;
+  unsigned native_vector_width_float = 1;
+  std::size_t max_work_group_size = 1;
+  std::size_t global_memory_bytes = 0;
+  std::size_t max_alloc_bytes = 0;
+
+  // "platform 0 device 0: Portable Computing Language / pthread-..."
+  std::string describe() const;
+};
+
+// Every device of every platform, in platform then device order. Throws DeviceError when no
+// OpenCL platform is installed (the message says how to install PoCL).
+std::vector<DeviceInfo> list_devices();
+
+// The device `selector` picks; an empty selector reads CLSHADE_DEVICE, and when that is unset
+// too, the first GPU, else the first CPU device, else the first device.
+// Selector forms: "P:D" (platform and device index), "gpu", "cpu", or a case-insensitive
+// substring of "<platform name> <device name>". Throws DeviceError when nothing matches.
+DeviceInfo select_device(const std::string& selector = "");
+
+// An OpenCL context and in-order queue on one device, with the programs built for it.
+// Move-only; cheap to pass by reference. Not thread-safe: use one Context per thread.
+class Context {
+ public:
+  explicit Context(const std::string& selector = "");
+  ~Context();
+  Context(Context&&) noexcept;
+  Context& operator=(Context&&) noexcept;
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+
+  const DeviceInfo& device() const;
+
+  struct Impl;
+  Impl& impl() { return *impl_; }
+
+ private:
+  explicit Context(std::unique_ptr<Impl> impl);
+  friend class ContextAccess;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace clshade

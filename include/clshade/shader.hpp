@@ -1,0 +1,60 @@
+// Shading sample buffers on the device.
+#pragma once
+
+#include <cstddef>
+
+#include "clshade/context.hpp"
+#include "clshade/samples.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+enum class Precision {
+  Reference,  // double precision on the device (needs cl_khr_fp64)
+  Precise,    // float32 with accurate transcendental functions (the default)
+  Fast,       // float32 with cheaper approximations
+};
+
+// How samples map to work-items. Auto picks Vector on CPU devices and Scalar elsewhere.
+enum class KernelShape {
+  Auto,
+  Vector,  // several samples per work-item in vector registers (CPU SIMD)
+  Scalar,  // one sample per work-item (GPUs: coalesced loads)
+};
+
+struct ShadeOptions {
+  Precision precision = Precision::Precise;
+  KernelShape shape = KernelShape::Auto;
+};
+
+struct ShadeStats {
+  std::size_t samples = 0;
+  std::size_t lights = 0;
+  double kernel_seconds = 0.0;  // device time of the shading kernels (event profiling)
+  double total_seconds = 0.0;   // wall time of shade(), transfers included
+  unsigned vector_width = 1;    // samples per work-item that were used
+};
+
+class Shader {
+ public:
+  explicit Shader(Context& context);
+
+  // Shades every sample into `out`. Throws InputError for bad samples (mismatched lengths, a
+  // material index beyond the scene's table, non-finite positions or normals) before anything
+  // is written to `out`.
+  ShadeStats shade(const Scene& scene, const Samples& samples, const Outputs& out,
+                   const ShadeOptions& options = {});
+
+  Context& context() { return context_; }
+
+ private:
+  Context& context_;
+};
+
+const char* to_string(Precision precision);
+const char* to_string(KernelShape shape);
+// Parses "reference", "precise", "fast" (and the shape names); throws InputError otherwise.
+Precision parse_precision(const std::string& name);
+KernelShape parse_kernel_shape(const std::string& name);
+
+}  // namespace clshade
