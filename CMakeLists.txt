@@ -57,7 +57,8 @@ target_compile_options(clshade PRIVATE -Wall -Wextra)
 set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(CLSHADE_BUILD_TOOLS)
-  add_executable(clshade-cli host/cli/main.cpp host/cli/render.cpp host/cli/shade.cpp host/cli/devices.cpp)
+  add_executable(clshade-cli host/cli/main.cpp host/cli/args.cpp host/cli/render.cpp host/cli/shade.cpp
+    host/cli/devices.cpp)
   set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
   target_link_libraries(clshade-cli PRIVATE clshade)
   target_compile_options(clshade-cli PRIVATE -Wall -Wextra)

@@ -1,6 +1,6 @@
 /* Memory layout of lights and materials, shared by the host (C++) and the kernels (OpenCL C).
  * The host fills arrays of these structs; the kernels read them from __constant or __global
- * memory. host/lib/layout_check.cpp static_asserts every size and offset below.
+ * memory. host/lib/shader.cpp static_asserts every size and offset below.
  * Each struct exists twice: with float members for the float32 precision modes and with double
  * members for Precision::Reference. */
 #ifndef CLSHADE_LAYOUT_H

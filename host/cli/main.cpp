@@ -1,1 +1,57 @@
-// placeholder
+// clshade: shade G-buffers and render the demo scene on an OpenCL device.
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "clshade/errors.hpp"
+
+namespace {
+
+const char* kUsage =
+    "usage: clshade <command> [options]\n"
+    "\n"
+    "commands:\n"
+    "  render    render the embedded demo scene to a PNG or EXR image\n"
+    "  shade     shade an OpenEXR G-buffer with a JSON scene\n"
+    "  devices   list OpenCL platforms and devices\n"
+    "\n"
+    "`clshade <command> --help` describes each command's options.\n"
+    "Exit codes: 0 success, 2 bad usage or bad input, 1 runtime failure.\n"
+    "CLSHADE_DEVICE selects the device when --device is not given (P:D, gpu, cpu or a name).\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty()) {
+    std::cerr << kUsage;
+    return 2;
+  }
+  const std::string command = args.front();
+  args.erase(args.begin());
+  try {
+    if (command == "render") return clshade::cli::run_render(args);
+    if (command == "shade") return clshade::cli::run_shade(args);
+    if (command == "devices") return clshade::cli::run_devices(args);
+    if (command == "--help" || command == "-h" || command == "help") {
+      std::cout << kUsage;
+      return 0;
+    }
+    std::cerr << "clshade: unknown command '" << command << "'\n\n" << kUsage;
+    return 2;
+  } catch (const clshade::cli::UsageError& e) {
+    std::cerr << "clshade " << command << ": " << e.what() << "\n(see clshade " << command
+              << " --help)\n";
+    return 2;
+  } catch (const clshade::InputError& e) {
+    std::cerr << "clshade " << command << ": error: " << e.what() << "\n";
+    return 2;
+  } catch (const clshade::Error& e) {
+    std::cerr << "clshade " << command << ": error: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "clshade " << command << ": unexpected error: " << e.what() << "\n";
+    return 1;
+  }
+}

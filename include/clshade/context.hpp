@@ -14,8 +14,8 @@ struct DeviceInfo {
   std::string platform_name;
   std::string device_name;
   std::string driver_version;
-  std::string device_version;     // e.g. "OpenCL 3.0 PoCL ..."
-  std::string opencl_c_version;   // e.g. "OpenCL C 1.2 PoCL"
+  std::string device_version;    // e.g. "OpenCL 3.0 PoCL ..."
+  std::string opencl_c_version;  // e.g. "OpenCL C 1.2 PoCL"
   bool is_gpu = false;
   bool is_cpu = false;
   bool has_fp64 = false;

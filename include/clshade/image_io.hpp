@@ -26,8 +26,8 @@ GBuffer load_gbuffer_exr(const std::string& path);
 void save_gbuffer_exr(const std::string& path, const GBuffer& gbuffer);
 
 struct ImageLayer {
-  std::string prefix;         // "" for R,G,B; "diffuse" for diffuse.R, diffuse.G, diffuse.B
-  const float* rgb = nullptr; // interleaved, width * height * 3
+  std::string prefix;          // "" for R,G,B; "diffuse" for diffuse.R, diffuse.G, diffuse.B
+  const float* rgb = nullptr;  // interleaved, width * height * 3
 };
 
 // Writes an image chosen by extension: .exr (linear float32; every layer, channel names

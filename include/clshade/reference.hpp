@@ -13,10 +13,10 @@ namespace clshade {
 using DVec3 = std::array<double, 3>;
 
 struct ReferenceSample {
-  DVec3 ambient{0, 0, 0};   // emission + k_a c_a + sum att spot k_a a_i
+  DVec3 ambient{0, 0, 0};  // emission + k_a c_a + sum att spot k_a a_i
   DVec3 diffuse{0, 0, 0};
   DVec3 specular{0, 0, 0};
-  DVec3 rgb{0, 0, 0};       // sum of the three, clamped to [0, 1] when the scene asks
+  DVec3 rgb{0, 0, 0};  // sum of the three, clamped to [0, 1] when the scene asks
 };
 
 // One sample; position and normal as given (the normal need not be unit length).

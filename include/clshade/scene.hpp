@@ -52,7 +52,8 @@ class Scene {
   // Loads the JSON scene format (docs/SCENE_FORMAT.md). Errors name the file, the line and column
   // for malformed JSON, or the JSON path of the bad value.
   static Scene from_json_file(const std::string& path);
-  static Scene from_json_string(const std::string& text, const std::string& source_name = "<string>");
+  static Scene from_json_string(const std::string& text,
+                                const std::string& source_name = "<string>");
 
   const SceneDesc& desc() const { return desc_; }
   const Vec3& eye() const { return desc_.eye; }

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string>
 
 #include "clshade/context.hpp"
 #include "clshade/samples.hpp"
@@ -25,6 +26,9 @@ enum class KernelShape {
 struct ShadeOptions {
   Precision precision = Precision::Precise;
   KernelShape shape = KernelShape::Auto;
+  // Samples per work-item of the vector shape: 0 picks the device's preferred float vector
+  // width (16 on AVX-512); otherwise 2, 4, 8 or 16.
+  unsigned vector_width = 0;
 };
 
 struct ShadeStats {
@@ -33,6 +37,7 @@ struct ShadeStats {
   double kernel_seconds = 0.0;  // device time of the shading kernels (event profiling)
   double total_seconds = 0.0;   // wall time of shade(), transfers included
   unsigned vector_width = 1;    // samples per work-item that were used
+  double build_seconds = 0.0;   // program build time, 0 when the program was already built
 };
 
 class Shader {

@@ -1,0 +1,37 @@
+// What a Context holds; shared by device.cpp, program_cache.cpp and shader.cpp.
+#pragma once
+
+#include <CL/opencl.hpp>
+#include <map>
+#include <string>
+
+#include "clshade/context.hpp"
+#include "clshade/errors.hpp"
+
+namespace clshade {
+
+struct Context::Impl {
+  cl::Context context;
+  cl::Device device;
+  cl::CommandQueue queue;
+  DeviceInfo info;
+  bool profiling = false;  // the queue records event times
+  // Built programs keyed by (options, source hash); see program_cache.cpp.
+  std::map<std::string, cl::Program> programs;
+};
+
+// Fills a DeviceInfo from an OpenCL device.
+DeviceInfo describe_device(const cl::Device& device, std::size_t platform_index,
+                           std::size_t device_index);
+
+// Runs `f`, turning the bindings' cl::Error into clshade::OpenCLError.
+template <typename F>
+auto cl_call(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const cl::Error& e) {
+    throw OpenCLError(e.what(), e.err());
+  }
+}
+
+}  // namespace clshade

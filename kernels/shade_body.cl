@@ -1,0 +1,216 @@
+/* The shading model for W samples per work-item (W == 1: one sample per work-item).
+ * Expanded twice by shade.cl with W, realv, uintv, LOAD_F, LOAD_REALV, STORE_REALV and
+ * KERNEL_NAME defined. The scalar mirror of every line is host/lib/reference.cpp; the model and
+ * its edge-case policies are in docs/NUMERICS.md.
+ *
+ *   c = k_e + k_a c_a + sum_i att_i spot_i (k_a a_i + c_i (k_d max(0, n.L_i) + k_s S_i))
+ *
+ * The material factors do not depend on the light, so the loop accumulates light-weighted
+ * colours and the material multiplies once per sample at the end. */
+
+/* Gathers one material field for the W samples of this work-item (ids[] holds their indices). */
+#define CLSHADE_GATHER(dst, field)                                   \
+  do {                                                               \
+    for (int j_ = 0; j_ < W; ++j_) tmp_[j_] = materials[ids[j_]].field; \
+    dst = LOAD_REALV(tmp_);                                          \
+  } while (0)
+
+/* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1. */
+#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)                 \
+  do {                                                        \
+    REAL r_[W], g_[W], b_[W];                                 \
+    STORE_REALV((vr), r_);                                    \
+    STORE_REALV((vg), g_);                                    \
+    STORE_REALV((vb), b_);                                    \
+    for (int j_ = 0; j_ < W; ++j_) {                          \
+      (out)[3 * ((s) + j_) + 0] = r_[j_];                     \
+      (out)[3 * ((s) + j_) + 1] = g_[j_];                     \
+      (out)[3 * ((s) + j_) + 2] = b_[j_];                     \
+    }                                                         \
+  } while (0)
+
+__kernel void KERNEL_NAME(const ulong first, const ulong count,
+                          __global const float* restrict px, __global const float* restrict py,
+                          __global const float* restrict pz, __global const float* restrict nx_in,
+                          __global const float* restrict ny_in, __global const float* restrict nz_in,
+                          __global const uint* restrict material_u32,
+                          __global const ushort* restrict material_u16,
+                          __global const uchar* restrict mask, const uint material_count,
+                          __global const material_t* restrict materials, const uint light_count,
+                          __global const light_t* restrict lights, const frame_t frame,
+                          const uint flags, __global REAL* restrict out_rgb,
+                          __global REAL* restrict out_ambient, __global REAL* restrict out_diffuse,
+                          __global REAL* restrict out_specular) {
+  const ulong local_first = (ulong)get_global_id(0) * W;
+  /* The global size is padded to a whole number of work-groups; the host hands the vector
+   * kernel only whole groups of W samples and the scalar kernel the rest. */
+  if (local_first >= count) return;
+  const ulong s = first + local_first;
+
+  /* Position and normal. The normal is scaled by its largest component before normalising, so
+   * that neither squaring a huge component overflows nor squaring a tiny one underflows; a zero
+   * normal stays zero (no diffuse, no specular). */
+  const realv vx = LOAD_F(px + s), vy = LOAD_F(py + s), vz = LOAD_F(pz + s);
+  realv nx = LOAD_F(nx_in + s), ny = LOAD_F(ny_in + s), nz = LOAD_F(nz_in + s);
+  {
+    const realv big = fmax(fmax(fabs(nx), fabs(ny)), fabs(nz));
+    const realv scale = (big > (REAL)0) ? (REAL)1 / big : (realv)(REAL)0;
+    nx *= scale;
+    ny *= scale;
+    nz *= scale;
+    const realv len2 = nx * nx + ny * ny + nz * nz;
+    const realv inv = (len2 > (REAL)0) ? rsqrt(len2) : (realv)(REAL)0;
+    nx *= inv;
+    ny *= inv;
+    nz *= inv;
+  }
+
+  /* Direction to the eye; zero when the eye is exactly at the sample. */
+  realv ex = frame.eye_x - vx, ey = frame.eye_y - vy, ez = frame.eye_z - vz;
+  {
+    const realv len2 = ex * ex + ey * ey + ez * ez;
+    const realv inv = (len2 > (REAL)0) ? rsqrt(len2) : (realv)(REAL)0;
+    ex *= inv;
+    ey *= inv;
+    ez *= inv;
+  }
+  const realv n_dot_e = nx * ex + ny * ey + nz * ez;
+  const realv e_dot_e = ex * ex + ey * ey + ez * ez;
+
+  /* Material of each sample; indices beyond the table are clamped (the host rejects them
+   * before dispatch, this only guarantees that the device never reads out of bounds). */
+  uint ids[W];
+  for (int j = 0; j < W; ++j) {
+    uint id = material_u32 ? material_u32[s + j] : material_u16 ? (uint)material_u16[s + j] : 0u;
+    ids[j] = min(id, material_count - 1u);
+  }
+  REAL tmp_[W];
+  realv ka_r, ka_g, ka_b, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, ke_r, ke_g, ke_b, shininess;
+  CLSHADE_GATHER(ka_r, ambient_r);
+  CLSHADE_GATHER(ka_g, ambient_g);
+  CLSHADE_GATHER(ka_b, ambient_b);
+  CLSHADE_GATHER(kd_r, diffuse_r);
+  CLSHADE_GATHER(kd_g, diffuse_g);
+  CLSHADE_GATHER(kd_b, diffuse_b);
+  CLSHADE_GATHER(ks_r, specular_r);
+  CLSHADE_GATHER(ks_g, specular_g);
+  CLSHADE_GATHER(ks_b, specular_b);
+  CLSHADE_GATHER(ke_r, emission_r);
+  CLSHADE_GATHER(ke_g, emission_g);
+  CLSHADE_GATHER(ke_b, emission_b);
+  CLSHADE_GATHER(shininess, shininess);
+
+  const int blinn = (flags & CLSHADE_FLAG_BLINN) != 0u;
+  const int any_specular = (flags & CLSHADE_FLAG_SPECULAR) != 0u;
+  realv amb_r = 0, amb_g = 0, amb_b = 0;  /* sum att spot a_i */
+  realv dif_r = 0, dif_g = 0, dif_b = 0;  /* sum att spot max(0, n.L) c_i */
+  realv spe_r = 0, spe_g = 0, spe_b = 0;  /* sum att spot S c_i */
+
+  for (uint li = 0; li < light_count; ++li) {
+    const light_t light = lights[li];
+    realv lx, ly, lz, weight; /* unit direction to the light; att * spot */
+    if (light.type == CLSHADE_LIGHT_DIRECTIONAL) {
+      lx = (realv)light.dir_x;
+      ly = (realv)light.dir_y;
+      lz = (realv)light.dir_z;
+      weight = (realv)(REAL)1;
+    } else {
+      const realv wx = light.pos_x - vx, wy = light.pos_y - vy, wz = light.pos_z - vz;
+      const realv dist2 = wx * wx + wy * wy + wz * wz;
+      const realv dist = sqrt(dist2);
+      /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
+       * (without a cone) counts. */
+      const realv inv = (dist > (REAL)0) ? (REAL)1 / dist : (realv)(REAL)0;
+      lx = wx * inv;
+      ly = wy * inv;
+      lz = wz * inv;
+      const realv denom = light.att_c + light.att_l * dist + light.att_q * dist2;
+      weight = (REAL)1 / fmax(denom, (REAL)CLSHADE_ATT_DENOM_MIN);
+      if (light.has_cone) {
+        /* cos of the angle between the cone axis and the ray from the light to the sample;
+         * capped at 1 so that rounding never lets light through a 0-degree cone. */
+        const realv cs = fmin(-(lx * light.dir_x + ly * light.dir_y + lz * light.dir_z), (REAL)1);
+        const realv inside = clshade_pow01(fmax(cs, (REAL)0), (realv)light.spot_exponent);
+        weight *= (cs > light.cos_cutoff) ? inside : (realv)(REAL)0;
+      }
+    }
+    const realv n_dot_l = nx * lx + ny * ly + nz * lz;
+    const realv lit_weight = (n_dot_l > (REAL)0) ? weight : (realv)(REAL)0;
+    amb_r += weight * light.ambient_r;
+    amb_g += weight * light.ambient_g;
+    amb_b += weight * light.ambient_b;
+    const realv wd = lit_weight * n_dot_l;
+    dif_r += wd * light.color_r;
+    dif_g += wd * light.color_g;
+    dif_b += wd * light.color_b;
+    if (any_specular) {
+      const realv l_dot_e = lx * ex + ly * ey + lz * ez;
+      realv x;
+      if (blinn) {
+        /* n.h with h = (L + e) / |L + e|; |L + e|^2 = L.L + 2 L.e + e.e (L.L and e.e are 1,
+         * or 0 for a light at the sample or an eye at the sample). */
+        const realv l_dot_l = lx * lx + ly * ly + lz * lz;
+        const realv h2 = l_dot_l + (REAL)2 * l_dot_e + e_dot_e;
+        x = (h2 > (REAL)0) ? (n_dot_l + n_dot_e) * rsqrt(h2) : (realv)(REAL)0;
+      } else {
+        /* R.e with R = 2 (n.L) n - L. */
+        x = (REAL)2 * n_dot_l * n_dot_e - l_dot_e;
+      }
+      x = clamp(x, (REAL)0, (REAL)1);
+      const realv ws = lit_weight * clshade_pow01(x, shininess);
+      spe_r += ws * light.color_r;
+      spe_g += ws * light.color_g;
+      spe_b += ws * light.color_b;
+    }
+  }
+
+  /* The sums are finite before the material multiplies them: a zero material factor times an
+   * overflowed sum would otherwise be NaN. */
+  amb_r = fmin(amb_r, REAL_MAX);
+  amb_g = fmin(amb_g, REAL_MAX);
+  amb_b = fmin(amb_b, REAL_MAX);
+  dif_r = fmin(dif_r, REAL_MAX);
+  dif_g = fmin(dif_g, REAL_MAX);
+  dif_b = fmin(dif_b, REAL_MAX);
+  spe_r = fmin(spe_r, REAL_MAX);
+  spe_g = fmin(spe_g, REAL_MAX);
+  spe_b = fmin(spe_b, REAL_MAX);
+  realv a_r = ke_r + ka_r * (frame.global_ambient_r + amb_r);
+  realv a_g = ke_g + ka_g * (frame.global_ambient_g + amb_g);
+  realv a_b = ke_b + ka_b * (frame.global_ambient_b + amb_b);
+  realv d_r = kd_r * dif_r, d_g = kd_g * dif_g, d_b = kd_b * dif_b;
+  realv s_r = ks_r * spe_r, s_g = ks_g * spe_g, s_b = ks_b * spe_b;
+
+  if (mask) {
+    uchar keep[W];
+    for (int j = 0; j < W; ++j) keep[j] = mask[s + j];
+    realv m;
+    for (int j = 0; j < W; ++j) tmp_[j] = keep[j] ? (REAL)1 : (REAL)0;
+    m = LOAD_REALV(tmp_);
+    /* Multiplying could turn an infinite or NaN background value into NaN; select instead. */
+    const realv zero = (realv)(REAL)0;
+    a_r = (m > (REAL)0) ? a_r : zero;
+    a_g = (m > (REAL)0) ? a_g : zero;
+    a_b = (m > (REAL)0) ? a_b : zero;
+    d_r = (m > (REAL)0) ? d_r : zero;
+    d_g = (m > (REAL)0) ? d_g : zero;
+    d_b = (m > (REAL)0) ? d_b : zero;
+    s_r = (m > (REAL)0) ? s_r : zero;
+    s_g = (m > (REAL)0) ? s_g : zero;
+    s_b = (m > (REAL)0) ? s_b : zero;
+  }
+
+  realv c_r = a_r + d_r + s_r, c_g = a_g + d_g + s_g, c_b = a_b + d_b + s_b;
+  if (flags & CLSHADE_FLAG_CLAMP) {
+    c_r = clamp(c_r, (REAL)0, (REAL)1);
+    c_g = clamp(c_g, (REAL)0, (REAL)1);
+    c_b = clamp(c_b, (REAL)0, (REAL)1);
+  }
+  CLSHADE_STORE_RGB(out_rgb, s, c_r, c_g, c_b);
+  if (out_ambient) CLSHADE_STORE_RGB(out_ambient, s, a_r, a_g, a_b);
+  if (out_diffuse) CLSHADE_STORE_RGB(out_diffuse, s, d_r, d_g, d_b);
+  if (out_specular) CLSHADE_STORE_RGB(out_specular, s, s_r, s_g, s_b);
+}
+
+#undef CLSHADE_GATHER
+#undef CLSHADE_STORE_RGB
