@@ -1,0 +1,49 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages clshade needs to build, test and plot, skipping those already
+# installed. Prints nothing and needs no root when every package is present.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config
+  pocl-opencl-icd ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers clinfo
+  libglm-dev libopenimageio-dev openimageio-tools nlohmann-json3-dev
+  libgtest-dev googletest
+  python3 python3-matplotlib
+)
+
+die() { echo "install-deps.sh: $*" >&2; exit 1; }
+
+command -v dpkg-query >/dev/null 2>&1 ||
+  die "dpkg-query not found: this script supports Debian 12; install these packages by hand: ${packages[*]}"
+
+missing=()
+for p in "${packages[@]}"; do
+  # "ii" is the only state in which a package is fully installed.
+  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
+  [[ $status == ii* ]] || missing+=("$p")
+done
+(( ${#missing[@]} == 0 )) && exit 0
+
+if (( EUID == 0 )); then
+  as_root=(env)
+elif command -v sudo >/dev/null 2>&1; then
+  as_root=(sudo env)
+else
+  die "missing packages: ${missing[*]}; run this script as root or install sudo"
+fi
+
+echo "install-deps.sh: installing ${missing[*]}" >&2
+log=$(mktemp "${TMPDIR:-/tmp}/clshade-install-deps.XXXXXX")
+trap 'rm -f "$log"' EXIT
+apt=("${as_root[@]}" DEBIAN_FRONTEND=noninteractive apt-get -q -o DPkg::Lock::Timeout=300)
+if ! "${apt[@]}" update >"$log" 2>&1 ||
+   ! "${apt[@]}" install -y --no-install-recommends "${missing[@]}" >>"$log" 2>&1; then
+  cat "$log" >&2
+  die "apt-get failed (output above); missing packages: ${missing[*]}"
+fi
+
+# Check that apt really installed everything (e.g. a package held back or renamed).
+for p in "${missing[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
+  [[ $status == ii* ]] || { cat "$log" >&2; die "$p is still not installed after apt-get install"; }
+done
