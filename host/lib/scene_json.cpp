@@ -1,1 +1,474 @@
-// placeholder
+#include <cerrno>
+#include <cfloat>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <system_error>
+#include <unordered_set>
+#include <utility>
+#include <vector>
+
+#include "clshade/errors.hpp"
+#include "clshade/scene.hpp"
+
+namespace clshade {
+
+namespace {
+
+// Ordered, so that the first unknown key reported is the first one in the file.
+using Json = nlohmann::ordered_json;
+
+// Real scenes nest four levels deep; the bound keeps hostile input from exhausting the stack in
+// code that recurses over the document.
+constexpr int kMaxDepth = 64;
+
+const char* const kTopKeys[] = {"eye", "ambient", "specular_model", "clamp", "materials", "lights"};
+const char* const kMaterialKeys[] = {"name",     "ambient",   "diffuse",
+                                     "specular", "shininess", "emission"};
+const char* const kDirectionalKeys[] = {"type", "direction", "color", "ambient"};
+const char* const kPointKeys[] = {"type", "position", "color", "ambient", "attenuation"};
+const char* const kSpotKeys[] = {"type",    "position",    "direction", "color",
+                                 "ambient", "attenuation", "cutoff",    "exponent"};
+
+std::string format_double(double v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, res.ptr);
+}
+
+// A JSON value as it appears in a message, cut short so a huge array cannot flood it.
+std::string show(const Json& v) {
+  constexpr std::size_t kMax = 60;
+  std::string s = v.dump(-1, ' ', false, Json::error_handler_t::replace);
+  if (s.size() <= kMax) return s;
+  std::size_t cut = kMax;
+  while (cut > 0 && (static_cast<unsigned char>(s[cut]) & 0xC0) == 0x80) --cut;  // UTF-8 safe
+  return s.substr(0, cut) + "...";
+}
+
+struct LineColumn {
+  std::size_t line;
+  std::size_t column;
+};
+
+// 1-based line and column of a byte offset; columns count UTF-8 characters, as editors do.
+LineColumn line_column(const std::string& text, std::size_t offset) {
+  if (offset > text.size()) offset = text.size();
+  LineColumn lc{1, 1};
+  for (std::size_t i = 0; i < offset; ++i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    if (c == '\n') {
+      ++lc.line;
+      lc.column = 1;
+    } else if ((c & 0xC0) != 0x80) {
+      ++lc.column;
+    }
+  }
+  return lc;
+}
+
+std::string located(const std::string& source, const std::string& text, std::size_t offset) {
+  const LineColumn lc = line_column(text, offset);
+  return source + ":" + std::to_string(lc.line) + ":" + std::to_string(lc.column);
+}
+
+// Rejects deep nesting before nlohmann sees the text. Brackets inside strings do not count.
+void check_nesting(const std::string& text, const std::string& source) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\') {
+        ++i;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxDepth) {
+        throw InputError(located(source, text, i) + ": JSON nested deeper than " +
+                         std::to_string(kMaxDepth) + " levels");
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+// Follows the JSON path during parsing: nlohmann keeps the last of duplicate keys, and a repeated
+// key is almost always a mistake; the path also locates number overflow, which nlohmann reports
+// without a position.
+class PathTracker {
+ public:
+  explicit PathTracker(const std::string& source) : source_(source) {}
+
+  bool operator()(Json::parse_event_t event, const Json& parsed) {
+    switch (event) {
+      case Json::parse_event_t::object_start:
+        frames_.push_back(Frame{true, {}, {}, 0});
+        break;
+      case Json::parse_event_t::array_start:
+        frames_.push_back(Frame{false, {}, {}, 0});
+        break;
+      case Json::parse_event_t::key: {
+        Frame& top = frames_.back();
+        top.key = parsed.get_ref<const std::string&>();
+        if (!top.keys.insert(top.key).second) {
+          throw InputError(source_ + ": " + path() + ": duplicate key");
+        }
+        break;
+      }
+      case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
+        frames_.pop_back();
+        element_done();
+        break;
+      case Json::parse_event_t::value:
+        element_done();
+        break;
+    }
+    return true;
+  }
+
+  // The path of the value being parsed; empty at the top level.
+  std::string path() const {
+    std::string p;
+    for (const Frame& f : frames_) {
+      if (f.object) {
+        if (!p.empty()) p += '.';
+        p += f.key;
+      } else {
+        p += "[" + std::to_string(f.index) + "]";
+      }
+    }
+    return p;
+  }
+
+ private:
+  struct Frame {
+    bool object;
+    std::unordered_set<std::string> keys;
+    std::string key;
+    std::size_t index;
+  };
+
+  void element_done() {
+    if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+  }
+
+  const std::string& source_;
+  std::vector<Frame> frames_;
+};
+
+// Drops nlohmann's "[json.exception.<kind>.<id>] " tag and any "parse error at ...: " prefix.
+std::string nlohmann_reason(const std::string& what) {
+  std::string reason = what;
+  if (!reason.empty() && reason[0] == '[') {
+    const std::size_t close = reason.find("] ");
+    if (close != std::string::npos) reason = reason.substr(close + 2);
+  }
+  if (reason.rfind("parse error", 0) == 0) {
+    const std::size_t colon = reason.find(": ");
+    if (colon != std::string::npos) reason = reason.substr(colon + 2);
+  }
+  return reason;
+}
+
+Json parse(const std::string& text, const std::string& source) {
+  check_nesting(text, source);
+  PathTracker tracker(source);
+  try {
+    return Json::parse(text, [&tracker](int, Json::parse_event_t event, Json& parsed) {
+      return tracker(event, parsed);
+    });
+  } catch (const Json::parse_error& e) {
+    // e.byte is 1-based: the last character read.
+    const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
+    throw InputError(located(source, text, offset) +
+                     ": malformed JSON: " + nlohmann_reason(e.what()));
+  } catch (const Json::exception& e) {
+    // Number overflow ("1e400") is the one non-syntax error the parser raises.
+    const std::string path = tracker.path();
+    throw InputError(source + ": " + (path.empty() ? "" : path + ": ") + nlohmann_reason(e.what()));
+  }
+}
+
+class Decoder {
+ public:
+  explicit Decoder(const std::string& source) : source_(source) {}
+
+  SceneDesc scene(const Json& root) {
+    if (!root.is_object()) {
+      throw InputError(source_ + ": expected a JSON object at the top level, got " + show(root));
+    }
+    check_keys(root, "", kTopKeys);
+    SceneDesc desc;
+    desc.eye = vec3(required(root, "", "eye"), "eye");
+    if (const Json* v = optional(root, "ambient")) desc.ambient = vec3(*v, "ambient");
+    if (const Json* v = optional(root, "specular_model")) {
+      const std::string& name = string(*v, "specular_model");
+      if (name == "phong") {
+        desc.specular_model = SpecularModel::Phong;
+      } else if (name == "blinn") {
+        desc.specular_model = SpecularModel::Blinn;
+      } else {
+        fail("specular_model", show(*v) + " is not \"phong\" or \"blinn\"");
+      }
+    }
+    if (const Json* v = optional(root, "clamp")) {
+      if (!v->is_boolean()) fail("clamp", "expected true or false, got " + show(*v));
+      desc.clamp = v->get<bool>();
+    }
+    const Json& materials = array(required(root, "", "materials"), "materials");
+    if (materials.empty()) fail("materials", "[] is empty; at least one is required");
+    desc.materials.reserve(materials.size());
+    for (std::size_t i = 0; i < materials.size(); ++i) {
+      desc.materials.push_back(material(materials[i], "materials[" + std::to_string(i) + "]"));
+    }
+    const Json& lights = array(required(root, "", "lights"), "lights");
+    desc.lights.reserve(lights.size());
+    for (std::size_t i = 0; i < lights.size(); ++i) {
+      desc.lights.push_back(light(lights[i], "lights[" + std::to_string(i) + "]"));
+    }
+    return desc;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
+    throw InputError(source_ + ": " + path + ": " + what);
+  }
+
+  static std::string join(const std::string& path, const char* key) {
+    return path.empty() ? std::string(key) : path + "." + key;
+  }
+
+  template <std::size_t N>
+  void check_keys(const Json& object, const std::string& path, const char* const (&allowed)[N]) {
+    for (const auto& item : object.items()) {
+      bool known = false;
+      for (const char* k : allowed) known = known || item.key() == k;
+      if (known) continue;
+      std::string list;
+      for (const char* k : allowed) list += (list.empty() ? "" : ", ") + std::string(k);
+      const std::string where = path.empty() ? item.key() : path + "." + item.key();
+      fail(where, "unknown key (allowed: " + list + ")");
+    }
+  }
+
+  const Json* optional(const Json& object, const char* key) const {
+    auto it = object.find(key);
+    return it == object.end() ? nullptr : &*it;
+  }
+
+  const Json& required(const Json& object, const std::string& path, const char* key) const {
+    const Json* v = optional(object, key);
+    if (v == nullptr) {
+      const std::string msg = std::string("missing required key \"") + key + "\"";
+      if (path.empty()) throw InputError(source_ + ": " + msg);
+      fail(path, msg);
+    }
+    return *v;
+  }
+
+  const Json& object(const Json& v, const std::string& path) const {
+    if (!v.is_object()) fail(path, "expected an object, got " + show(v));
+    return v;
+  }
+
+  const Json& array(const Json& v, const std::string& path) const {
+    if (!v.is_array()) fail(path, "expected an array, got " + show(v));
+    return v;
+  }
+
+  const std::string& string(const Json& v, const std::string& path) const {
+    if (!v.is_string()) fail(path, "expected a string, got " + show(v));
+    return v.get_ref<const std::string&>();
+  }
+
+  // Every value is stored as float32, so the range check is against float, not double. Values
+  // just above FLT_MAX that round to it (FLT_MAX printed with 8 digits) are accepted.
+  float number(const Json& v, const std::string& path) const {
+    if (!v.is_number()) fail(path, "expected a number, got " + show(v));
+    const double d = v.get<double>();
+    if (!std::isfinite(d)) fail(path, format_double(d) + " is not a finite number");
+    constexpr double kRoundsToInfinity = 0x1.ffffffp127;  // FLT_MAX + half an ulp
+    if (std::fabs(d) >= kRoundsToInfinity) {
+      fail(path, format_double(d) + " is outside the float32 range");
+    }
+    if (std::fabs(d) > FLT_MAX) return d > 0 ? FLT_MAX : -FLT_MAX;  // the cast would be undefined
+    return static_cast<float>(d);
+  }
+
+  Vec3 vec3(const Json& v, const std::string& path) const {
+    if (!v.is_array() || v.size() != 3)
+      fail(path, "expected an array of 3 numbers, got " + show(v));
+    Vec3 out{};
+    for (std::size_t i = 0; i < 3; ++i) {
+      out[i] = number(v[i], path + "[" + std::to_string(i) + "]");
+    }
+    return out;
+  }
+
+  Material material(const Json& v, const std::string& path) {
+    object(v, path);
+    check_keys(v, path, kMaterialKeys);
+    Material m;
+    m.name = string(required(v, path, "name"), join(path, "name"));
+    if (const Json* a = optional(v, "ambient")) m.ambient = vec3(*a, join(path, "ambient"));
+    m.diffuse = vec3(required(v, path, "diffuse"), join(path, "diffuse"));
+    if (const Json* s = optional(v, "specular")) m.specular = vec3(*s, join(path, "specular"));
+    m.shininess = number(required(v, path, "shininess"), join(path, "shininess"));
+    if (const Json* e = optional(v, "emission")) m.emission = vec3(*e, join(path, "emission"));
+    return m;
+  }
+
+  Light light(const Json& v, const std::string& path) {
+    object(v, path);
+    const Json& type = required(v, path, "type");
+    const std::string& name = string(type, join(path, "type"));
+    Light l;
+    if (name == "directional") {
+      l.type = LightType::Directional;
+      check_keys(v, path, kDirectionalKeys);
+    } else if (name == "point") {
+      l.type = LightType::Point;
+      check_keys(v, path, kPointKeys);
+    } else if (name == "spot") {
+      l.type = LightType::Spot;
+      check_keys(v, path, kSpotKeys);
+    } else {
+      fail(join(path, "type"), show(type) + " is not \"directional\", \"point\" or \"spot\"");
+    }
+    if (l.type != LightType::Directional) {
+      l.position = vec3(required(v, path, "position"), join(path, "position"));
+    }
+    if (l.type != LightType::Point) {
+      l.direction = vec3(required(v, path, "direction"), join(path, "direction"));
+    }
+    l.color = vec3(required(v, path, "color"), join(path, "color"));
+    if (const Json* a = optional(v, "ambient")) l.ambient = vec3(*a, join(path, "ambient"));
+    if (l.type != LightType::Directional) {
+      if (const Json* a = optional(v, "attenuation")) {
+        l.attenuation = vec3(*a, join(path, "attenuation"));
+      }
+    }
+    if (l.type == LightType::Spot) {
+      l.cutoff = number(required(v, path, "cutoff"), join(path, "cutoff"));
+      l.exponent = number(required(v, path, "exponent"), join(path, "exponent"));
+    }
+    return l;
+  }
+
+  const std::string& source_;
+};
+
+struct FileCloser {
+  void operator()(std::FILE* f) const { std::fclose(f); }
+};
+
+std::string os_reason(int err) { return std::error_code(err, std::generic_category()).message(); }
+
+std::string read_file(const std::string& path) {
+  std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
+  if (!file) throw InputError(path + ": cannot open: " + os_reason(errno));
+  std::string text;
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, file.get())) > 0) text.append(buf, n);
+  if (std::ferror(file.get())) throw InputError(path + ": cannot read: " + os_reason(errno));
+  return text;
+}
+
+// Shortest text that the loader (nlohmann, via double) reads back as exactly this float.
+std::string format_exact(float v) {
+  char buf[64];
+  auto res = std::to_chars(buf, buf + sizeof buf, v);
+  std::string s(buf, res.ptr);
+  double back = 0.0;
+  std::from_chars(s.data(), s.data() + s.size(), back);
+  // Reading as double then narrowing rounds twice; nine digits never land near a tie.
+  if (static_cast<float>(back) != v) {
+    res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::scientific, 8);
+    s.assign(buf, res.ptr);
+  }
+  // "-0" would be read as the integer 0 and lose its sign.
+  if (s == "-0") s = "-0.0";
+  return s;
+}
+
+std::string vec_text(const Vec3& v) {
+  return "[" + format_exact(v[0]) + ", " + format_exact(v[1]) + ", " + format_exact(v[2]) + "]";
+}
+
+void write_vec(std::string& out, const char* key, const Vec3& v) {
+  out += ", \"";
+  out += key;
+  out += "\": " + vec_text(v);
+}
+
+void write_number(std::string& out, const char* key, float v) {
+  out += ", \"";
+  out += key;
+  out += "\": " + format_exact(v);
+}
+
+}  // namespace
+
+Scene Scene::from_json_file(const std::string& path) {
+  return from_json_string(read_file(path), path);
+}
+
+Scene Scene::from_json_string(const std::string& text, const std::string& source_name) {
+  SceneDesc desc = Decoder(source_name).scene(parse(text, source_name));
+  validate_scene(desc, source_name);
+  return Scene(std::move(desc));
+}
+
+std::string scene_to_json(const SceneDesc& desc) {
+  // An invalid scene would write a file the loader rejects.
+  validate_scene(desc);
+  std::string out = "{\n  \"eye\": " + vec_text(desc.eye);
+  out += ",\n  \"ambient\": " + vec_text(desc.ambient);
+  out += ",\n  \"specular_model\": \"";
+  out += to_string(desc.specular_model);
+  out += "\",\n  \"clamp\": ";
+  out += desc.clamp ? "true" : "false";
+  out += ",\n  \"materials\": [";
+  for (std::size_t i = 0; i < desc.materials.size(); ++i) {
+    const Material& m = desc.materials[i];
+    out += i == 0 ? "\n    {\"name\": " : ",\n    {\"name\": ";
+    out += Json(m.name).dump(-1, ' ', false, Json::error_handler_t::replace);
+    write_vec(out, "ambient", m.ambient);
+    write_vec(out, "diffuse", m.diffuse);
+    write_vec(out, "specular", m.specular);
+    write_number(out, "shininess", m.shininess);
+    write_vec(out, "emission", m.emission);
+    out += "}";
+  }
+  out += "\n  ],\n  \"lights\": [";
+  for (std::size_t i = 0; i < desc.lights.size(); ++i) {
+    const Light& l = desc.lights[i];
+    out += i == 0 ? "\n    {\"type\": \"" : ",\n    {\"type\": \"";
+    out += to_string(l.type);
+    out += "\"";
+    if (l.type != LightType::Directional) write_vec(out, "position", l.position);
+    if (l.type != LightType::Point) write_vec(out, "direction", l.direction);
+    write_vec(out, "color", l.color);
+    write_vec(out, "ambient", l.ambient);
+    if (l.type != LightType::Directional) write_vec(out, "attenuation", l.attenuation);
+    if (l.type == LightType::Spot) {
+      write_number(out, "cutoff", l.cutoff);
+      write_number(out, "exponent", l.exponent);
+    }
+    out += "}";
+  }
+  out += desc.lights.empty() ? "]\n}\n" : "\n  ]\n}\n";
+  return out;
+}
+
+}  // namespace clshade
