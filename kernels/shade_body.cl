@@ -9,38 +9,36 @@
  * colours and the material multiplies once per sample at the end. */
 
 /* Gathers one material field for the W samples of this work-item (ids[] holds their indices). */
-#define CLSHADE_GATHER(dst, field)                                   \
-  do {                                                               \
+#define CLSHADE_GATHER(dst, field)                                      \
+  do {                                                                  \
     for (int j_ = 0; j_ < W; ++j_) tmp_[j_] = materials[ids[j_]].field; \
-    dst = LOAD_REALV(tmp_);                                          \
+    dst = LOAD_REALV(tmp_);                                             \
   } while (0)
 
 /* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1. */
-#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)                 \
-  do {                                                        \
-    REAL r_[W], g_[W], b_[W];                                 \
-    STORE_REALV((vr), r_);                                    \
-    STORE_REALV((vg), g_);                                    \
-    STORE_REALV((vb), b_);                                    \
-    for (int j_ = 0; j_ < W; ++j_) {                          \
-      (out)[3 * ((s) + j_) + 0] = r_[j_];                     \
-      (out)[3 * ((s) + j_) + 1] = g_[j_];                     \
-      (out)[3 * ((s) + j_) + 2] = b_[j_];                     \
-    }                                                         \
+#define CLSHADE_STORE_RGB(out, s, vr, vg, vb) \
+  do {                                        \
+    REAL r_[W], g_[W], b_[W];                 \
+    STORE_REALV((vr), r_);                    \
+    STORE_REALV((vg), g_);                    \
+    STORE_REALV((vb), b_);                    \
+    for (int j_ = 0; j_ < W; ++j_) {          \
+      (out)[3 * ((s) + j_) + 0] = r_[j_];     \
+      (out)[3 * ((s) + j_) + 1] = g_[j_];     \
+      (out)[3 * ((s) + j_) + 2] = b_[j_];     \
+    }                                         \
   } while (0)
 
-__kernel void KERNEL_NAME(const ulong first, const ulong count,
-                          __global const float* restrict px, __global const float* restrict py,
-                          __global const float* restrict pz, __global const float* restrict nx_in,
-                          __global const float* restrict ny_in, __global const float* restrict nz_in,
-                          __global const uint* restrict material_u32,
-                          __global const ushort* restrict material_u16,
-                          __global const uchar* restrict mask, const uint material_count,
-                          __global const material_t* restrict materials, const uint light_count,
-                          __global const light_t* restrict lights, const frame_t frame,
-                          const uint flags, __global REAL* restrict out_rgb,
-                          __global REAL* restrict out_ambient, __global REAL* restrict out_diffuse,
-                          __global REAL* restrict out_specular) {
+__kernel void KERNEL_NAME(
+    const ulong first, const ulong count, __global const float* restrict px,
+    __global const float* restrict py, __global const float* restrict pz,
+    __global const float* restrict nx_in, __global const float* restrict ny_in,
+    __global const float* restrict nz_in, __global const uint* restrict material_u32,
+    __global const ushort* restrict material_u16, __global const uchar* restrict mask,
+    const uint material_count, __global const material_t* restrict materials,
+    const uint light_count, __global const light_t* restrict lights, const frame_t frame,
+    const uint flags, __global REAL* restrict out_rgb, __global REAL* restrict out_ambient,
+    __global REAL* restrict out_diffuse, __global REAL* restrict out_specular) {
   const ulong local_first = (ulong)get_global_id(0) * W;
   /* The global size is padded to a whole number of work-groups; the host hands the vector
    * kernel only whole groups of W samples and the scalar kernel the rest. */
@@ -102,9 +100,9 @@ __kernel void KERNEL_NAME(const ulong first, const ulong count,
 
   const int blinn = (flags & CLSHADE_FLAG_BLINN) != 0u;
   const int any_specular = (flags & CLSHADE_FLAG_SPECULAR) != 0u;
-  realv amb_r = 0, amb_g = 0, amb_b = 0;  /* sum att spot a_i */
-  realv dif_r = 0, dif_g = 0, dif_b = 0;  /* sum att spot max(0, n.L) c_i */
-  realv spe_r = 0, spe_g = 0, spe_b = 0;  /* sum att spot S c_i */
+  realv amb_r = 0, amb_g = 0, amb_b = 0; /* sum att spot a_i */
+  realv dif_r = 0, dif_g = 0, dif_b = 0; /* sum att spot max(0, n.L) c_i */
+  realv spe_r = 0, spe_g = 0, spe_b = 0; /* sum att spot S c_i */
 
   for (uint li = 0; li < light_count; ++li) {
     const light_t light = lights[li];

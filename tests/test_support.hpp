@@ -1,1 +1,57 @@
+// Helpers shared by the tests: seeded random scenes and samples, and comparisons that print the
+// sample index and both values on failure.
 #pragma once
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+
+namespace clshade::test {
+
+struct SceneRecipe {
+  int directional = 1;
+  int point = 2;
+  int spot = 2;
+  SpecularModel model = SpecularModel::Phong;
+  bool clamp = false;
+  int materials = 1;
+  float max_shininess = 64.0f;  // shininess drawn from [1, max]
+  float max_spot_exponent = 16.0f;
+};
+
+// A random scene whose lights sit in a box around the unit cube where samples lie.
+Scene random_scene(std::mt19937& rng, const SceneRecipe& recipe);
+
+// `n` random samples in [-1, 1]^3 with normals of random length in [0.5, 2] (not unit: the
+// library normalises them), material indices uniform over `materials` (none when 0).
+SampleBuffer random_samples(std::mt19937& rng, std::size_t n, int materials);
+
+// A bound on each output channel's magnitude: every light term at its maximum (n.L = 1,
+// S = 1, spot = 1) with the real attenuation. Error bounds of float kernels scale with it,
+// because cancellation and rounding errors are relative to the terms, not to their sum.
+std::vector<double> term_magnitude(const Scene& scene, const SampleBuffer& samples);
+
+// Distance, in cosine units, of sample i from the nearest discontinuity of the model for any
+// light: n.L = 0 (where Phong's specular jumps to 0) and a spot cone's boundary. Float and
+// double evaluations may fall on different sides when it is below ~1e-5.
+double discontinuity_margin(const Scene& scene, const SampleBuffer& samples, std::size_t i);
+
+// A unique empty directory under the system temp dir, removed by the destructor.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  const std::string& path() const { return path_; }
+  std::string file(const std::string& name) const { return path_ + "/" + name; }
+
+ private:
+  std::string path_;
+};
+
+// Runs a shell command, returning its exit status; stdout and stderr go to `output`.
+int run_command(const std::string& command, std::string* output = nullptr);
+
+}  // namespace clshade::test

@@ -1,0 +1,306 @@
+// The OpenCL kernels against the double-precision scalar reference, on seeded random scenes.
+#include "clshade/shader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+#include "clshade/errors.hpp"
+#include "clshade/reference.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+using test::SceneRecipe;
+
+Context& context() {
+  static Context ctx;
+  return ctx;
+}
+
+struct Case {
+  Precision precision;
+  KernelShape shape;
+  unsigned width;
+};
+
+std::string case_name(const testing::TestParamInfo<Case>& info) {
+  return std::string(to_string(info.param.precision)) + "_" + to_string(info.param.shape) +
+         (info.param.width ? std::to_string(info.param.width) : "");
+}
+
+class ShaderAgainstReference : public testing::TestWithParam<Case> {
+ protected:
+  ShadeOptions options() const {
+    ShadeOptions o;
+    o.precision = GetParam().precision;
+    o.shape = GetParam().shape;
+    o.vector_width = GetParam().width;
+    return o;
+  }
+
+  // Tolerance per channel, relative to the magnitude of the terms (test::term_magnitude).
+  // float32: each term carries a few rounding errors of 2^-24, and a power x^p amplifies the
+  // error of its base by up to p (d(x^p)/dx <= p on [0, 1]), the spot power likewise; 64 ulp of
+  // headroom per unit of exponent covers the chain of about ten operations per term.
+  // reference (double on the device): the same chain in double, far below 1e-12.
+  double tolerance(const Scene& scene, double magnitude) const {
+    if (GetParam().precision == Precision::Reference) return 1e-12 * magnitude + 1e-300;
+    double p = 0, f = 0;
+    for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
+    for (const auto& l : scene.lights()) f = std::max<double>(f, l.exponent);
+    return 64.0 * std::ldexp(1.0, -24) * (1.0 + p + f) * magnitude + std::ldexp(1.0, -24);
+  }
+
+  // Shades `samples` on the device and with the reference; compares every channel of the
+  // beauty and of the three separate terms.
+  void check(const Scene& scene, const SampleBuffer& samples, const Samples& view) {
+    const std::size_t n = samples.size();
+    std::vector<float> rgb(3 * n), amb(3 * n), dif(3 * n), spe(3 * n);
+    Outputs out;
+    out.rgb = rgb.data();
+    out.ambient = amb.data();
+    out.diffuse = dif.data();
+    out.specular = spe.data();
+    out.size = n;
+    std::vector<double> rgb_double;
+    if (GetParam().precision == Precision::Reference) {
+      rgb_double.resize(3 * n);
+      out.rgb_double = rgb_double.data();
+    }
+    Shader shader(context());
+    ShadeStats stats = shader.shade(scene, view, out, options());
+    EXPECT_EQ(stats.samples, n);
+
+    std::vector<double> ref(3 * n), ref_amb(3 * n), ref_dif(3 * n), ref_spe(3 * n);
+    shade_reference(scene, view, ref.data(), ref_amb.data(), ref_dif.data(), ref_spe.data());
+    const std::vector<double> mag = test::term_magnitude(scene, samples);
+
+    std::size_t ambiguous = 0, failures = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      // Within rounding of a discontinuity (n.L = 0, a cone's edge) float and double may
+      // legitimately disagree; such samples are rare and counted below.
+      if (test::discontinuity_margin(scene, samples, i) < 1e-5) {
+        ++ambiguous;
+        continue;
+      }
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t k = 3 * i + c;
+        const double tol = tolerance(scene, mag[k]);
+        const double got = rgb_double.empty() ? rgb[k] : rgb_double[k];
+        struct {
+          const char* name;
+          double got, want;
+        } checks[] = {{"rgb", got, ref[k]},
+                      {"ambient", amb[k], ref_amb[k]},
+                      {"diffuse", dif[k], ref_dif[k]},
+                      {"specular", spe[k], ref_spe[k]}};
+        for (const auto& ch : checks) {
+          // The separate float outputs are rounded to float even in reference precision.
+          const double t = (ch.name[0] == 'r') ? tol : std::max(tol, 1e-7 * std::abs(ch.want));
+          if (!(std::abs(ch.got - ch.want) <= t) && failures++ < 10) {
+            ADD_FAILURE() << ch.name << " of sample " << i << " channel " << c << ": device "
+                          << ch.got << ", reference " << ch.want << ", |diff| "
+                          << std::abs(ch.got - ch.want) << " > tolerance " << t;
+          }
+        }
+      }
+    }
+    EXPECT_EQ(failures, 0u);
+    EXPECT_LE(ambiguous, n / 10 + 2) << "too many samples near a discontinuity to be a fair test";
+  }
+
+  void check_recipe(unsigned seed, const SceneRecipe& recipe, std::size_t n) {
+    std::mt19937 rng(seed);
+    Scene scene = test::random_scene(rng, recipe);
+    SampleBuffer samples =
+        test::random_samples(rng, n, recipe.materials > 1 ? recipe.materials : 0);
+    check(scene, samples, samples.view());
+  }
+};
+
+// n = 1003 is not a multiple of any vector width: the vector kernel shades 1000 or 992 samples
+// and the scalar kernel the tail.
+constexpr std::size_t kSamples = 1003;
+
+TEST_P(ShaderAgainstReference, DirectionalLightsAlone) { check_recipe(1, {3, 0, 0}, kSamples); }
+
+TEST_P(ShaderAgainstReference, PointLightsAloneWithEveryAttenuationForm) {
+  check_recipe(2, {0, 8, 0}, kSamples);
+}
+
+TEST_P(ShaderAgainstReference, SpotLightsAlone) { check_recipe(3, {0, 0, 8}, kSamples); }
+
+TEST_P(ShaderAgainstReference, MixedLightsPhong) {
+  check_recipe(4, {2, 3, 3, SpecularModel::Phong}, kSamples);
+}
+
+TEST_P(ShaderAgainstReference, MixedLightsBlinn) {
+  check_recipe(5, {2, 3, 3, SpecularModel::Blinn}, kSamples);
+}
+
+TEST_P(ShaderAgainstReference, PerSampleMaterialsWith32BitIndices) {
+  check_recipe(6, {1, 2, 2, SpecularModel::Phong, false, 7}, kSamples);
+}
+
+TEST_P(ShaderAgainstReference, PerSampleMaterialsWith16BitIndices) {
+  std::mt19937 rng(7);
+  Scene scene = test::random_scene(rng, {1, 2, 2, SpecularModel::Blinn, false, 5});
+  SampleBuffer samples = test::random_samples(rng, kSamples, 5);
+  std::vector<std::uint16_t> idx(samples.material.begin(), samples.material.end());
+  Samples view = samples.view();
+  view.material_u32 = nullptr;
+  view.material_u16 = idx.data();
+  check(scene, samples, view);
+}
+
+TEST_P(ShaderAgainstReference, ClampOn) {
+  check_recipe(8, {2, 3, 3, SpecularModel::Phong, true, 3}, kSamples);
+}
+
+TEST_P(ShaderAgainstReference, InterleavedXyzwInputs) {
+  std::mt19937 rng(9);
+  Scene scene = test::random_scene(rng, {1, 2, 2});
+  SampleBuffer samples = test::random_samples(rng, kSamples, 0);
+  std::vector<float> pos(4 * kSamples), nrm(3 * kSamples);
+  for (std::size_t i = 0; i < kSamples; ++i) {
+    pos[4 * i + 0] = samples.px[i];
+    pos[4 * i + 1] = samples.py[i];
+    pos[4 * i + 2] = samples.pz[i];
+    pos[4 * i + 3] = 1.0f;
+    nrm[3 * i + 0] = samples.nx[i];
+    nrm[3 * i + 1] = samples.ny[i];
+    nrm[3 * i + 2] = samples.nz[i];
+  }
+  Samples view;
+  view.positions = Vec3Input::interleaved(pos, 4);
+  view.normals = Vec3Input::interleaved(nrm, 3);
+  check(scene, samples, view);
+}
+
+TEST_P(ShaderAgainstReference, MaskedSamplesAreZero) {
+  std::mt19937 rng(10);
+  Scene scene = test::random_scene(rng, {1, 2, 2});
+  SampleBuffer samples = test::random_samples(rng, kSamples, 0);
+  samples.mask.resize(kSamples);
+  for (std::size_t i = 0; i < kSamples; ++i) samples.mask[i] = (i % 3) ? 1 : 0;
+  // Background samples may hold anything, NaN included: they are neither shaded nor rejected.
+  samples.px[0] = std::numeric_limits<float>::quiet_NaN();
+  check(scene, samples, samples.view());
+}
+
+TEST_P(ShaderAgainstReference, ManyLights) { check_recipe(11, {8, 600, 416}, 67); }
+
+TEST_P(ShaderAgainstReference, SceneWithoutLightsGivesAmbientAndEmission) {
+  check_recipe(12, {0, 0, 0, SpecularModel::Phong, false, 3}, kSamples);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPrecisionsAndShapes, ShaderAgainstReference,
+                         testing::Values(Case{Precision::Precise, KernelShape::Vector, 0},
+                                         Case{Precision::Precise, KernelShape::Vector, 4},
+                                         Case{Precision::Precise, KernelShape::Scalar, 0},
+                                         Case{Precision::Fast, KernelShape::Vector, 0},
+                                         Case{Precision::Fast, KernelShape::Scalar, 0},
+                                         Case{Precision::Reference, KernelShape::Vector, 0},
+                                         Case{Precision::Reference, KernelShape::Scalar, 0}),
+                         case_name);
+
+// Bad samples are rejected before anything is written to the outputs.
+class ShaderRejects : public testing::Test {
+ protected:
+  void SetUp() override {
+    std::mt19937 rng(20);
+    scene_ =
+        std::make_unique<Scene>(test::random_scene(rng, {1, 1, 1, SpecularModel::Phong, false, 2}));
+    samples_ = test::random_samples(rng, 40, 2);
+    rgb_.assign(3 * 40, -7.0f);
+    out_.rgb = rgb_.data();
+    out_.size = 40;
+  }
+  void expect_rejected(const Samples& view, const std::string& fragment) {
+    Shader shader(context());
+    try {
+      shader.shade(*scene_, view, out_);
+      ADD_FAILURE() << "expected InputError containing '" << fragment << "'";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+    for (float v : rgb_) ASSERT_EQ(v, -7.0f) << "output was written despite the error";
+  }
+  std::unique_ptr<Scene> scene_;
+  SampleBuffer samples_;
+  std::vector<float> rgb_;
+  Outputs out_;
+};
+
+TEST_F(ShaderRejects, MaterialIndexBeyondTheTable) {
+  samples_.material[17] = 2;
+  expect_rejected(samples_.view(), "sample 17: material index 2 is beyond the scene's 2 materials");
+}
+
+TEST_F(ShaderRejects, MismatchedArrayLengths) {
+  Samples view = samples_.view();
+  view.normals.count = 39;
+  expect_rejected(view, "mismatched lengths: positions 40, normals 39");
+  view = samples_.view();
+  view.material_count = 12;
+  expect_rejected(view, "material indices 12");
+  view = samples_.view();
+  out_.size = 10;
+  expect_rejected(view, "outputs 10");
+}
+
+TEST_F(ShaderRejects, NonFinitePositionsAndNormalsWithCountAndFirstIndex) {
+  samples_.py[5] = std::numeric_limits<float>::infinity();
+  samples_.nz[30] = std::numeric_limits<float>::quiet_NaN();
+  expect_rejected(samples_.view(),
+                  "2 samples have non-finite positions or normals; the first is sample 5");
+}
+
+TEST_F(ShaderRejects, MissingOutputArray) {
+  out_.rgb = nullptr;
+  Shader shader(context());
+  EXPECT_THROW(shader.shade(*scene_, samples_.view(), out_), InputError);
+}
+
+TEST(Shader, ZeroSamplesIsANoOp) {
+  std::mt19937 rng(21);
+  Scene scene = test::random_scene(rng, {});
+  Shader shader(context());
+  ShadeStats stats = shader.shade(scene, Samples{}, Outputs{});
+  EXPECT_EQ(stats.samples, 0u);
+}
+
+TEST(Shader, RebuildsNothingWhenOnlyLightValuesChange) {
+  // Moving or recolouring lights changes buffer contents, never the program.
+  std::mt19937 rng(22);
+  Scene scene = test::random_scene(rng, {1, 2, 1});
+  SampleBuffer samples = test::random_samples(rng, 64, 0);
+  std::vector<float> rgb(3 * 64);
+  Outputs out;
+  out.rgb = rgb.data();
+  out.size = 64;
+  Shader shader(context());
+  shader.shade(scene, samples.view(), out);
+  Light moved = scene.lights()[1];
+  moved.position[0] += 1.0f;
+  moved.color = {3, 2, 1};
+  scene.set_light(1, moved);
+  ShadeStats second = shader.shade(scene, samples.view(), out);
+  EXPECT_EQ(second.build_seconds, 0.0);
+}
+
+TEST(Shader, ParsesPrecisionAndShapeNames) {
+  EXPECT_EQ(parse_precision("reference"), Precision::Reference);
+  EXPECT_EQ(parse_precision("precise"), Precision::Precise);
+  EXPECT_EQ(parse_precision("fast"), Precision::Fast);
+  EXPECT_THROW(parse_precision("exact"), InputError);
+  EXPECT_EQ(parse_kernel_shape("vector"), KernelShape::Vector);
+  EXPECT_THROW(parse_kernel_shape("wide"), InputError);
+}
+
+}  // namespace
+}  // namespace clshade
