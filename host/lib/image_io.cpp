@@ -1,1 +1,130 @@
-// placeholder
+// Images on disk: linear EXR with one channel group per layer, or 8-bit sRGB PNG.
+#include "clshade/image_io.hpp"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "clshade/errors.hpp"
+
+namespace clshade {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+// Beside the target so the rename stays on one file system; the real extension goes last
+// because OIIO picks the writer from it.
+std::string temporary_path_for(const std::string& path, const std::string& ext) {
+  std::random_device rd;
+  std::ostringstream name;
+  name << path << ".tmp-" << ::getpid() << '-' << std::hex << rd() << ext;
+  return name.str();
+}
+
+// Writes the whole image to a temporary file, then renames it over `path`, so a reader never
+// sees a partial file and a failure leaves nothing behind.
+void write_atomically(const std::string& path, const std::string& ext, const OIIO::ImageSpec& spec,
+                      OIIO::TypeDesc format, const void* data) {
+  const std::string tmp = temporary_path_for(path, ext);
+  auto fail = [&](const std::string& reason) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw InputError("cannot write '" + path + "': " + reason);
+  };
+  auto out = OIIO::ImageOutput::create(tmp);
+  if (!out) fail(OIIO::geterror());
+  if (!out->open(tmp, spec)) fail(out->geterror());
+  if (!out->write_image(format, data)) {
+    const std::string err = out->geterror();
+    out->close();
+    out.reset();
+    fail(err);
+  }
+  if (!out->close()) fail(out->geterror());
+  out.reset();
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
+}
+
+}  // namespace
+
+unsigned char srgb_encode_8bit(float linear) {
+  // NaN fails both comparisons, so it lands on 0.
+  double v = linear > 0.0f ? static_cast<double>(linear) : 0.0;
+  if (v > 1.0) v = 1.0;
+  const double encoded = v < 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+  return static_cast<unsigned char>(std::lround(std::clamp(encoded, 0.0, 1.0) * 255.0));
+}
+
+void write_image(const std::string& path, int width, int height,
+                 const std::vector<ImageLayer>& layers) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".exr" && ext != ".png") {
+    throw InputError("cannot write '" + path + "': unsupported extension '" + ext +
+                     "' (use .exr or .png)");
+  }
+  if (width <= 0 || height <= 0) {
+    throw InputError("cannot write '" + path + "': image size " + std::to_string(width) + "x" +
+                     std::to_string(height) + " is empty");
+  }
+  if (layers.empty()) throw InputError("cannot write '" + path + "': no layers given");
+  std::set<std::string> prefixes;
+  for (const ImageLayer& layer : layers) {
+    if (layer.rgb == nullptr) {
+      throw InputError("cannot write '" + path + "': layer '" + layer.prefix + "' has no data");
+    }
+    if (!prefixes.insert(layer.prefix).second) {
+      throw InputError("cannot write '" + path + "': layer '" + layer.prefix + "' given twice");
+    }
+  }
+  const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+
+  if (ext == ".png") {
+    std::vector<unsigned char> codes(pixels * 3);
+    for (std::size_t i = 0; i < codes.size(); ++i) codes[i] = srgb_encode_8bit(layers[0].rgb[i]);
+    OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    write_atomically(path, ext, spec, OIIO::TypeDesc::UINT8, codes.data());
+    return;
+  }
+
+  const std::size_t channels = layers.size() * 3;
+  OIIO::ImageSpec spec(width, height, static_cast<int>(channels), OIIO::TypeDesc::FLOAT);
+  spec.channelnames.clear();
+  for (const ImageLayer& layer : layers) {
+    const std::string p = layer.prefix.empty() ? "" : layer.prefix + ".";
+    for (const char* c : {"R", "G", "B"}) spec.channelnames.push_back(p + c);
+  }
+  // Without an unprefixed layer OIIO would otherwise guess an alpha channel.
+  spec.alpha_channel = -1;
+  spec.attribute("compression", "zip");
+  spec.attribute("oiio:ColorSpace", "Linear");
+  std::vector<float> interleaved(pixels * channels);
+  for (std::size_t l = 0; l < layers.size(); ++l) {
+    const float* src = layers[l].rgb;
+    for (std::size_t i = 0; i < pixels; ++i) {
+      float* dst = &interleaved[i * channels + l * 3];
+      dst[0] = src[i * 3 + 0];
+      dst[1] = src[i * 3 + 1];
+      dst[2] = src[i * 3 + 2];
+    }
+  }
+  write_atomically(path, ext, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+}
+
+}  // namespace clshade
