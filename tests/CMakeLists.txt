@@ -19,3 +19,17 @@ target_compile_definitions(clshade_tests PRIVATE
 add_dependencies(clshade_tests clshade-cli)
 # Test names are discovered at build time; PoCL compiles kernels on first use, so allow time.
 gtest_discover_tests(clshade_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# tests/consumer as an outside project: against the installed package, and via add_subdirectory.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DMODE=install
+    -DCLSHADE_SOURCE_DIR=${PROJECT_SOURCE_DIR} -DCLSHADE_BINARY_DIR=${PROJECT_BINARY_DIR}
+    -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer -DCLSHADE_CONFIG=$<CONFIG>
+    "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}" -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
+add_test(NAME subdirectory_consumer
+  COMMAND ${CMAKE_COMMAND} -DMODE=subdirectory -DCLSHADE_SOURCE_DIR=${PROJECT_SOURCE_DIR}
+    -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/subdirectory_consumer
+    "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}" -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
+set_tests_properties(install_consumer subdirectory_consumer PROPERTIES TIMEOUT 600)

@@ -29,6 +29,15 @@ struct ShadeOptions {
   // Samples per work-item of the vector shape: 0 picks the device's preferred float vector
   // width (16 on AVX-512); otherwise 2, 4, 8 or 16.
   unsigned vector_width = 0;
+  // Store positions, normals and outputs as 16-bit halves on the device (vload_half /
+  // vstore_half, no cl_khr_fp16 needed): half the bytes moved, about 3 significant digits.
+  // Float32 precisions only.
+  bool half_storage = false;
+  // Largest device memory one dispatch may use for sample and output buffers; larger inputs are
+  // shaded in chunks (identical results). 0: a quarter of the device's largest allocation.
+  std::size_t memory_budget_bytes = 0;
+  // Non-zero: a distinct program build that bypasses every cache (for measuring cold builds).
+  unsigned build_nonce = 0;
 };
 
 struct ShadeStats {
