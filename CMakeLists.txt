@@ -64,6 +64,7 @@ if(CLSHADE_BUILD_TOOLS)
   target_link_libraries(clshade-cli PRIVATE clshade)
   target_compile_options(clshade-cli PRIVATE -Wall -Wextra)
   install(TARGETS clshade-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  add_subdirectory(bench)
 endif()
 
 # Package: find_package(clshade CONFIG REQUIRED) then link clshade::clshade.

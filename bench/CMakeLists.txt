@@ -1,0 +1,1 @@
+# clshade-bench: see bench/main.cpp
