@@ -23,7 +23,8 @@ typedef std::uint32_t clshade_u32;
  *   dir       directional: the unit vector towards the light, -normalize(d);
  *             spot: the unit cone axis normalize(d); point: unused
  *   cos_cutoff  spot: cos(cutoff), exactly 0 at 90 and 1 at 0 degrees
- *   has_cone  spot: 1 when cutoff < 180, 0 when the cone is off (spot factor 1) */
+ *   has_cone  spot: 1 when cutoff < 180, 0 when the cone is off (spot factor 1)
+ *   has_ambient  1 when the light's own ambient colour is not zero */
 #define CLSHADE_DEFINE_LIGHT(NAME, REAL)                                                      \
   typedef struct {                                                                           \
     REAL pos_x, pos_y, pos_z, cos_cutoff;                                                    \
@@ -31,7 +32,7 @@ typedef std::uint32_t clshade_u32;
     REAL color_r, color_g, color_b, att_c;                                                   \
     REAL ambient_r, ambient_g, ambient_b, att_l;                                             \
     REAL att_q, reserved0, reserved1, reserved2;                                             \
-    clshade_u32 type, has_cone, reserved3, reserved4;                                        \
+    clshade_u32 type, has_cone, has_ambient, reserved4;                                        \
     clshade_u32 reserved5, reserved6, reserved7, reserved8;                                  \
   } NAME
 

@@ -1,13 +1,51 @@
-/* Transcendentals for Precision::Fast (for now the same as precise).
- * The built-in pow is avoided: on PoCL 3.1 its double-vector form returns wrong values where
- * the result underflows (pow(1e-3, 120) gave 1.3e-35 in a double8 lane), and it is slow. */
-#ifndef CLSHADE_MATH_FAST_CL
-#define CLSHADE_MATH_FAST_CL
+/* Transcendentals for Precision::Fast, expanded once per kernel shape like math_precise.cl:
+ * the same range reductions with shorter series. log2: atanh series to t^5 (truncation below
+ * 2e-6); exp2: Taylor series to f^4 (relative error below 4.3e-5). A specular power x^p then
+ * has a relative error of about 0.69 p 2e-6 + 4.3e-5, within Fast's 1e-3 for p up to ~500;
+ * tests/math_test.cpp measures both over their whole input ranges. */
 
-/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 (see docs/NUMERICS.md). exp2(p log2 x) has a
- * relative error of about |p log2 x| ulp, which stays within the precision bound wherever the
- * result is above the bound's absolute floor. */
-#define clshade_pow01(x, p) \
-  (((p) == (REAL)0) ? (REAL)1 : ((x) == (REAL)0) ? (REAL)0 : exp2((p)*log2(x)))
+/* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), and
+ * log2(m) = (m - 1) q(m) with q a degree-4 least-squares fit of log2(m)/(m - 1). The factor
+ * (m - 1) keeps the error relative (below 5.8e-5), so a power x^p keeps its relative error
+ * below about 10 * 0.69 * 5.8e-5 wherever x^p > 2^-10, whatever p. No division. */
+static inline realv CLSHADE_FN(log2)(realv x) {
+  const intv bits = CLSHADE_AS_INTV(x);
+  intv e = ((bits >> 23) & 0xff) - 127;
+  realv m = CLSHADE_AS_REALV((bits & 0x007fffff) | 0x3f800000);
+  const intv big = m > 1.41421356f;
+  m = big ? m * 0.5f : m;
+  e = big ? e + 1 : e;
+  const realv t = m - 1.0f;
+  realv q = fma(t, 0.24939061f, -0.38942562f);
+  q = fma(t, q, 0.48582341f);
+  q = fma(t, q, -0.72064451f);
+  q = fma(t, q, 1.44263934f);
+  return fma(t, q, CLSHADE_CONVERT_REALV(e));
+}
 
-#endif
+/* 1/sqrt(x) for x > 0: the classic bit-level first guess and two Newton steps (relative error
+ * below 5e-6); avoids a square root and a division per light. */
+static inline realv CLSHADE_FN(rsqrt)(realv x) {
+  realv y = CLSHADE_AS_REALV(0x5f375a86 - (CLSHADE_AS_INTV(x) >> 1));
+  const realv h = 0.5f * x;
+  y = y * fma(-h * y, y, 1.5f);
+  y = y * fma(-h * y, y, 1.5f);
+  return y;
+}
+
+static inline realv CLSHADE_FN(exp2)(realv y) {
+  const realv yc = fmax(y, -126.0f);
+  const realv k = rint(yc);
+  const realv f = yc - k;
+  realv p = fma(f, 9.6181291e-03f, 5.5504109e-02f);
+  p = fma(f, p, 2.4022651e-01f);
+  p = fma(f, p, 6.9314718e-01f);
+  p = fma(f, p, 1.0f);
+  const realv scale = CLSHADE_AS_REALV((CLSHADE_CONVERT_INTV(k) + 127) << 23);
+  return (y < -126.0f) ? (realv)0.0f : p * scale;
+}
+
+static inline realv CLSHADE_FN(pow01)(realv x, realv p) {
+  const realv r = CLSHADE_FN(exp2)(p * CLSHADE_FN(log2)(x));
+  return (p == 0.0f) ? (realv)1.0f : (x == 0.0f) ? (realv)0.0f : r;
+}

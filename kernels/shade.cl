@@ -1,6 +1,7 @@
 /* Entry points of the shading program. The host builds it with
  *   -DCLSHADE_VECTOR_WIDTH=<2|4|8|16>   samples per work-item of the vector-shaped kernel
  *   -DCLSHADE_PRECISION=<0|1|2>         reference (double), precise, fast
+ *   -DCLSHADE_HALF_STORAGE              positions, normals and outputs stored as 16-bit halves
  * and gets two kernels: shade_samples_vector (CLSHADE_VECTOR_WIDTH samples per work-item, for
  * CPU SIMD) and shade_samples_scalar (one sample per work-item, for GPUs and for the tail of the
  * vector kernel). Both expand the same body, shade_body.cl. */
@@ -44,24 +45,60 @@ typedef clshade_frame_f32 frame_t;
 #define CLSHADE_CAT_(a, b) a##b
 #define CLSHADE_CAT(a, b) CLSHADE_CAT_(a, b)
 
-#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
-#include "math_fast.cl"
+/* x^n for a non-negative integer n by repeated squaring: about 2 log2(n) multiplications,
+ * exact to a few ulp. Used whenever the exponent is an integer up to 256 in every lane. */
+#define CLSHADE_POWI(result, x, n)            \
+  do {                                        \
+    realv b_ = (x);                           \
+    (result) = (realv)(REAL)1;                \
+    for (uint e_ = (n); e_ != 0u; e_ >>= 1) { \
+      if (e_ & 1u) (result) *= b_;            \
+      b_ *= b_;                               \
+    }                                         \
+  } while (0)
+
+/* Function names carry the width, so each shape gets its own copy of the maths. */
+#define CLSHADE_FN(name) CLSHADE_CAT(CLSHADE_CAT(clshade_, name), CLSHADE_CAT(_w, W))
+#define CLSHADE_AS_INTV(x) CLSHADE_CAT(as_, intv)(x)
+#define CLSHADE_AS_REALV(x) CLSHADE_CAT(as_, realv)(x)
+#define CLSHADE_CONVERT_INTV(x) CLSHADE_CAT(convert_, intv)(x)
+#define CLSHADE_CONVERT_REALV(x) CLSHADE_CAT(convert_, realv)(x)
+/* Storage of positions, normals (IN_T) and outputs (OUT_T). Halves are only ever touched by
+ * vload_half / vstore_half, which OpenCL 1.2 provides without cl_khr_fp16. */
+#ifdef CLSHADE_HALF_STORAGE
+#define IN_T half
+#define OUT_T half
+/* Outputs saturate at the largest half instead of overflowing to infinity. */
+#define STORE_OUT(v, i, ptr) vstore_half(fmin((v), 65504.0f), (i), (ptr))
 #else
-#include "math_precise.cl"
+#define IN_T float
+#define OUT_T REAL
+#define STORE_OUT(v, i, ptr) ((ptr)[i] = (v))
 #endif
 
 /* Vector shape. */
 #define W CLSHADE_VECTOR_WIDTH
 #define realv CLSHADE_CAT(REAL, W)
 #define uintv CLSHADE_CAT(uint, W)
+#define intv CLSHADE_CAT(int, W)
+#ifdef CLSHADE_HALF_STORAGE
+#define LOAD_F(ptr) CLSHADE_CAT(vload_half, W)(0, (ptr))
+#else
 #define LOAD_F(ptr) CLSHADE_CAT(convert_, realv)(CLSHADE_CAT(vload, W)(0, (ptr)))
+#endif
 #define LOAD_REALV(ptr) CLSHADE_CAT(vload, W)(0, (ptr))
 #define STORE_REALV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
 #define KERNEL_NAME shade_samples_vector
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+#include "math_fast.cl"
+#else
+#include "math_precise.cl"
+#endif
 #include "shade_body.cl"
 #undef W
 #undef realv
 #undef uintv
+#undef intv
 #undef LOAD_F
 #undef LOAD_REALV
 #undef STORE_REALV
@@ -71,8 +108,18 @@ typedef clshade_frame_f32 frame_t;
 #define W 1
 #define realv REAL
 #define uintv uint
+#define intv int
+#ifdef CLSHADE_HALF_STORAGE
+#define LOAD_F(ptr) vload_half(0, (ptr))
+#else
 #define LOAD_F(ptr) ((REAL)(ptr)[0])
+#endif
 #define LOAD_REALV(ptr) ((ptr)[0])
 #define STORE_REALV(v, ptr) ((ptr)[0] = (v))
 #define KERNEL_NAME shade_samples_scalar
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+#include "math_fast.cl"
+#else
+#include "math_precise.cl"
+#endif
 #include "shade_body.cl"

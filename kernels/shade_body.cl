@@ -16,29 +16,29 @@
   } while (0)
 
 /* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1. */
-#define CLSHADE_STORE_RGB(out, s, vr, vg, vb) \
-  do {                                        \
-    REAL r_[W], g_[W], b_[W];                 \
-    STORE_REALV((vr), r_);                    \
-    STORE_REALV((vg), g_);                    \
-    STORE_REALV((vb), b_);                    \
-    for (int j_ = 0; j_ < W; ++j_) {          \
-      (out)[3 * ((s) + j_) + 0] = r_[j_];     \
-      (out)[3 * ((s) + j_) + 1] = g_[j_];     \
-      (out)[3 * ((s) + j_) + 2] = b_[j_];     \
-    }                                         \
+#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)       \
+  do {                                              \
+    REAL r_[W], g_[W], b_[W];                       \
+    STORE_REALV((vr), r_);                          \
+    STORE_REALV((vg), g_);                          \
+    STORE_REALV((vb), b_);                          \
+    for (int j_ = 0; j_ < W; ++j_) {                \
+      STORE_OUT(r_[j_], 3 * ((s) + j_) + 0, (out)); \
+      STORE_OUT(g_[j_], 3 * ((s) + j_) + 1, (out)); \
+      STORE_OUT(b_[j_], 3 * ((s) + j_) + 2, (out)); \
+    }                                               \
   } while (0)
 
 __kernel void KERNEL_NAME(
-    const ulong first, const ulong count, __global const float* restrict px,
-    __global const float* restrict py, __global const float* restrict pz,
-    __global const float* restrict nx_in, __global const float* restrict ny_in,
-    __global const float* restrict nz_in, __global const uint* restrict material_u32,
+    const ulong first, const ulong count, __global const IN_T* restrict px,
+    __global const IN_T* restrict py, __global const IN_T* restrict pz,
+    __global const IN_T* restrict nx_in, __global const IN_T* restrict ny_in,
+    __global const IN_T* restrict nz_in, __global const uint* restrict material_u32,
     __global const ushort* restrict material_u16, __global const uchar* restrict mask,
     const uint material_count, __global const material_t* restrict materials,
     const uint light_count, __global const light_t* restrict lights, const frame_t frame,
-    const uint flags, __global REAL* restrict out_rgb, __global REAL* restrict out_ambient,
-    __global REAL* restrict out_diffuse, __global REAL* restrict out_specular) {
+    const uint flags, __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
+    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular) {
   const ulong local_first = (ulong)get_global_id(0) * W;
   /* The global size is padded to a whole number of work-groups; the host hands the vector
    * kernel only whole groups of W samples and the scalar kernel the rest. */
@@ -78,25 +78,53 @@ __kernel void KERNEL_NAME(
   /* Material of each sample; indices beyond the table are clamped (the host rejects them
    * before dispatch, this only guarantees that the device never reads out of bounds). */
   uint ids[W];
-  for (int j = 0; j < W; ++j) {
-    uint id = material_u32 ? material_u32[s + j] : material_u16 ? (uint)material_u16[s + j] : 0u;
-    ids[j] = min(id, material_count - 1u);
+  int one_material = 1;
+  if (material_u32 || material_u16) {
+    for (int j = 0; j < W; ++j) {
+      const uint id = material_u32 ? material_u32[s + j] : (uint)material_u16[s + j];
+      ids[j] = min(id, material_count - 1u);
+    }
+    for (int j = 1; j < W; ++j) one_material &= ids[j] == ids[0];
+  } else {
+    ids[0] = 0u;
   }
-  REAL tmp_[W];
   realv ka_r, ka_g, ka_b, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, ke_r, ke_g, ke_b, shininess;
-  CLSHADE_GATHER(ka_r, ambient_r);
-  CLSHADE_GATHER(ka_g, ambient_g);
-  CLSHADE_GATHER(ka_b, ambient_b);
-  CLSHADE_GATHER(kd_r, diffuse_r);
-  CLSHADE_GATHER(kd_g, diffuse_g);
-  CLSHADE_GATHER(kd_b, diffuse_b);
-  CLSHADE_GATHER(ks_r, specular_r);
-  CLSHADE_GATHER(ks_g, specular_g);
-  CLSHADE_GATHER(ks_b, specular_b);
-  CLSHADE_GATHER(ke_r, emission_r);
-  CLSHADE_GATHER(ke_g, emission_g);
-  CLSHADE_GATHER(ke_b, emission_b);
-  CLSHADE_GATHER(shininess, shininess);
+  /* A shininess that is the same integer up to 256 in every lane takes repeated squaring. */
+  uint int_shininess = 0xffffffffu;
+  if (one_material) {
+    /* The common case (one material, or a region of one): broadcast instead of gathering. */
+    const material_t m = materials[ids[0]];
+    ka_r = (realv)m.ambient_r;
+    ka_g = (realv)m.ambient_g;
+    ka_b = (realv)m.ambient_b;
+    kd_r = (realv)m.diffuse_r;
+    kd_g = (realv)m.diffuse_g;
+    kd_b = (realv)m.diffuse_b;
+    ks_r = (realv)m.specular_r;
+    ks_g = (realv)m.specular_g;
+    ks_b = (realv)m.specular_b;
+    ke_r = (realv)m.emission_r;
+    ke_g = (realv)m.emission_g;
+    ke_b = (realv)m.emission_b;
+    shininess = (realv)m.shininess;
+    if (m.shininess <= (REAL)256 && m.shininess == floor(m.shininess))
+      int_shininess = (uint)m.shininess;
+  } else {
+    REAL tmp_[W];
+    CLSHADE_GATHER(ka_r, ambient_r);
+    CLSHADE_GATHER(ka_g, ambient_g);
+    CLSHADE_GATHER(ka_b, ambient_b);
+    CLSHADE_GATHER(kd_r, diffuse_r);
+    CLSHADE_GATHER(kd_g, diffuse_g);
+    CLSHADE_GATHER(kd_b, diffuse_b);
+    CLSHADE_GATHER(ks_r, specular_r);
+    CLSHADE_GATHER(ks_g, specular_g);
+    CLSHADE_GATHER(ks_b, specular_b);
+    CLSHADE_GATHER(ke_r, emission_r);
+    CLSHADE_GATHER(ke_g, emission_g);
+    CLSHADE_GATHER(ke_b, emission_b);
+    CLSHADE_GATHER(shininess, shininess);
+  }
 
   const int blinn = (flags & CLSHADE_FLAG_BLINN) != 0u;
   const int any_specular = (flags & CLSHADE_FLAG_SPECULAR) != 0u;
@@ -115,10 +143,10 @@ __kernel void KERNEL_NAME(
     } else {
       const realv wx = light.pos_x - vx, wy = light.pos_y - vy, wz = light.pos_z - vz;
       const realv dist2 = wx * wx + wy * wy + wz * wz;
-      const realv dist = sqrt(dist2);
       /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
        * (without a cone) counts. */
-      const realv inv = (dist > (REAL)0) ? (REAL)1 / dist : (realv)(REAL)0;
+      const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrt)(dist2) : (realv)(REAL)0;
+      const realv dist = dist2 * inv;
       lx = wx * inv;
       ly = wy * inv;
       lz = wz * inv;
@@ -128,15 +156,24 @@ __kernel void KERNEL_NAME(
         /* cos of the angle between the cone axis and the ray from the light to the sample;
          * capped at 1 so that rounding never lets light through a 0-degree cone. */
         const realv cs = fmin(-(lx * light.dir_x + ly * light.dir_y + lz * light.dir_z), (REAL)1);
-        const realv inside = clshade_pow01(fmax(cs, (REAL)0), (realv)light.spot_exponent);
+        const realv base = fmax(cs, (REAL)0);
+        const REAL f = light.spot_exponent;
+        realv inside;
+        if (f <= (REAL)256 && f == floor(f)) {
+          CLSHADE_POWI(inside, base, (uint)f);
+        } else {
+          inside = CLSHADE_FN(pow01)(base, (realv)f);
+        }
         weight *= (cs > light.cos_cutoff) ? inside : (realv)(REAL)0;
       }
     }
     const realv n_dot_l = nx * lx + ny * ly + nz * lz;
     const realv lit_weight = (n_dot_l > (REAL)0) ? weight : (realv)(REAL)0;
-    amb_r += weight * light.ambient_r;
-    amb_g += weight * light.ambient_g;
-    amb_b += weight * light.ambient_b;
+    if (light.has_ambient) {
+      amb_r += weight * light.ambient_r;
+      amb_g += weight * light.ambient_g;
+      amb_b += weight * light.ambient_b;
+    }
     const realv wd = lit_weight * n_dot_l;
     dif_r += wd * light.color_r;
     dif_g += wd * light.color_g;
@@ -155,7 +192,13 @@ __kernel void KERNEL_NAME(
         x = (REAL)2 * n_dot_l * n_dot_e - l_dot_e;
       }
       x = clamp(x, (REAL)0, (REAL)1);
-      const realv ws = lit_weight * clshade_pow01(x, shininess);
+      realv power;
+      if (int_shininess <= 256u) {
+        CLSHADE_POWI(power, x, int_shininess);
+      } else {
+        power = CLSHADE_FN(pow01)(x, shininess);
+      }
+      const realv ws = lit_weight * power;
       spe_r += ws * light.color_r;
       spe_g += ws * light.color_g;
       spe_b += ws * light.color_b;
@@ -180,22 +223,20 @@ __kernel void KERNEL_NAME(
   realv s_r = ks_r * spe_r, s_g = ks_g * spe_g, s_b = ks_b * spe_b;
 
   if (mask) {
-    uchar keep[W];
-    for (int j = 0; j < W; ++j) keep[j] = mask[s + j];
-    realv m;
-    for (int j = 0; j < W; ++j) tmp_[j] = keep[j] ? (REAL)1 : (REAL)0;
-    m = LOAD_REALV(tmp_);
-    /* Multiplying could turn an infinite or NaN background value into NaN; select instead. */
+    REAL keep_[W];
+    for (int j = 0; j < W; ++j) keep_[j] = mask[s + j] ? (REAL)1 : (REAL)0;
+    const realv keep = LOAD_REALV(keep_);
+    /* Selecting, not multiplying: 0 times a background sample's infinity would be NaN. */
     const realv zero = (realv)(REAL)0;
-    a_r = (m > (REAL)0) ? a_r : zero;
-    a_g = (m > (REAL)0) ? a_g : zero;
-    a_b = (m > (REAL)0) ? a_b : zero;
-    d_r = (m > (REAL)0) ? d_r : zero;
-    d_g = (m > (REAL)0) ? d_g : zero;
-    d_b = (m > (REAL)0) ? d_b : zero;
-    s_r = (m > (REAL)0) ? s_r : zero;
-    s_g = (m > (REAL)0) ? s_g : zero;
-    s_b = (m > (REAL)0) ? s_b : zero;
+    a_r = (keep > (REAL)0) ? a_r : zero;
+    a_g = (keep > (REAL)0) ? a_g : zero;
+    a_b = (keep > (REAL)0) ? a_b : zero;
+    d_r = (keep > (REAL)0) ? d_r : zero;
+    d_g = (keep > (REAL)0) ? d_g : zero;
+    d_b = (keep > (REAL)0) ? d_b : zero;
+    s_r = (keep > (REAL)0) ? s_r : zero;
+    s_g = (keep > (REAL)0) ? s_g : zero;
+    s_b = (keep > (REAL)0) ? s_b : zero;
   }
 
   realv c_r = a_r + d_r + s_r, c_g = a_g + d_g + s_g, c_b = a_b + d_b + s_b;

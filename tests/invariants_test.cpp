@@ -23,9 +23,11 @@ struct Mode {
 
 class Invariants : public testing::TestWithParam<Mode> {
  protected:
-  // Relative tolerance of one float32 shading chain (about ten roundings of 2^-24, with
-  // headroom); the double reference precision is held to the same, looser than it needs.
-  static constexpr double kRel = 1e-5;
+  // Relative tolerance of one shading chain: float32 is about ten roundings of 2^-24 (1e-5
+  // with headroom; the double reference is held to the same, looser than it needs); fast mode
+  // promises 1e-3 relative (docs/NUMERICS.md).
+  double kRel = 1e-5;
+  void SetUp() override { kRel = GetParam().precision == Precision::Fast ? 1e-3 : 1e-5; }
 
   struct Result {
     std::vector<float> rgb, ambient, diffuse, specular;
@@ -251,17 +253,17 @@ TEST_P(Invariants, EdgeCasesAreFiniteAndFollowTheDocumentedPolicy) {
   for (float v : r.rgb) EXPECT_TRUE(std::isfinite(v));
   // Eye at the sample: e = 0, so R.e = 0 and 0^8 = 0; the diffuse term is unaffected (n.L = 1
   // at distance 1 with attenuation 1 + d^2 = 2).
-  EXPECT_NEAR(r.diffuse[0], 1.5f, 1.5e-6f);
+  EXPECT_NEAR(r.diffuse[0], 1.5f, 1.5 * kRel);
   EXPECT_EQ(r.specular[0], 0.0f);
   // Light at the sample: no direction, so no diffuse or specular; its ambient counts with
   // att = 1 / k_c = 1.
   EXPECT_EQ(r.diffuse[3], 0.0f);
   EXPECT_EQ(r.specular[3], 0.0f);
-  EXPECT_NEAR(r.ambient[3], 0.5f * 0.25f, 1e-7f);
+  EXPECT_NEAR(r.ambient[3], 0.5f * 0.25f, 0.125 * kRel);
   // Zero normal: no diffuse or specular, ambient only (distance sqrt 2: att = 1/3).
   EXPECT_EQ(r.diffuse[6], 0.0f);
   EXPECT_EQ(r.specular[6], 0.0f);
-  EXPECT_NEAR(r.ambient[6], 0.5f * 0.25f / 3.0f, 1e-7f);
+  EXPECT_NEAR(r.ambient[6], 0.5f * 0.25f / 3.0f, 0.05 * kRel);
 }
 
 INSTANTIATE_TEST_SUITE_P(AllModes, Invariants,

@@ -42,17 +42,26 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
     return o;
   }
 
-  // Tolerance per channel, relative to the magnitude of the terms (test::term_magnitude).
-  // float32: each term carries a few rounding errors of 2^-24, and a power x^p amplifies the
-  // error of its base by up to p (d(x^p)/dx <= p on [0, 1]), the spot power likewise; 64 ulp of
-  // headroom per unit of exponent covers the chain of about ten operations per term.
-  // reference (double on the device): the same chain in double, far below 1e-12.
-  double tolerance(const Scene& scene, double magnitude) const {
-    if (GetParam().precision == Precision::Reference) return 1e-12 * magnitude + 1e-300;
-    double p = 0, f = 0;
-    for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
-    for (const auto& l : scene.lights()) f = std::max<double>(f, l.exponent);
-    return 64.0 * std::ldexp(1.0, -24) * (1.0 + p + f) * magnitude + std::ldexp(1.0, -24);
+  // The documented bound of each precision mode (docs/NUMERICS.md), per output channel, where
+  // ref is the double reference on the same float32 inputs:
+  //   reference: 1e-12 relative to the magnitude of the terms (test::term_magnitude); the
+  //              final sum may cancel nothing, but tiny powers carry relative rounding noise;
+  //   precise:   64 * 2^-23 * (1 + p) * |ref| + 2^-24, p the largest shininess or spot exponent;
+  //   fast:      1/1024 absolute for ref in [0, 1], 1e-3 relative above.
+  double tolerance(const Scene& scene, double ref, double magnitude) const {
+    switch (GetParam().precision) {
+      case Precision::Reference:
+        return 1e-12 * magnitude + 1e-300;
+      case Precision::Precise: {
+        double p = 0;
+        for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
+        for (const auto& l : scene.lights()) p = std::max<double>(p, l.exponent);
+        return 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * std::abs(ref) + std::ldexp(1.0, -24);
+      }
+      case Precision::Fast:
+        return std::abs(ref) <= 1.0 ? 1.0 / 1024.0 : 1e-3 * std::abs(ref);
+    }
+    return 0;
   }
 
   // Shades `samples` on the device and with the reference; compares every channel of the
@@ -89,7 +98,6 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
       }
       for (int c = 0; c < 3; ++c) {
         const std::size_t k = 3 * i + c;
-        const double tol = tolerance(scene, mag[k]);
         const double got = rgb_double.empty() ? rgb[k] : rgb_double[k];
         struct {
           const char* name;
@@ -99,8 +107,9 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
                       {"diffuse", dif[k], ref_dif[k]},
                       {"specular", spe[k], ref_spe[k]}};
         for (const auto& ch : checks) {
+          double t = tolerance(scene, ch.want, mag[k]);
           // The separate float outputs are rounded to float even in reference precision.
-          const double t = (ch.name[0] == 'r') ? tol : std::max(tol, 1e-7 * std::abs(ch.want));
+          if (ch.name[0] != 'r' || rgb_double.empty()) t = std::max(t, 1e-7 * std::abs(ch.want));
           if (!(std::abs(ch.got - ch.want) <= t) && failures++ < 10) {
             ADD_FAILURE() << ch.name << " of sample " << i << " channel " << c << ": device "
                           << ch.got << ", reference " << ch.want << ", |diff| "

@@ -1,5 +1,7 @@
 #include "clshade/shader.hpp"
 
+#include <CL/cl_half.h>
+
 #include <CL/opencl.hpp>
 #include <algorithm>
 #include <chrono>
@@ -72,6 +74,7 @@ std::vector<LightT> pack_lights(const Scene& scene) {
              : l.type == LightType::Point     ? CLSHADE_LIGHT_POINT
                                               : CLSHADE_LIGHT_SPOT;
     p.has_cone = (l.type == LightType::Spot && l.cutoff != 180.0f) ? 1u : 0u;
+    p.has_ambient = (l.ambient[0] > 0 || l.ambient[1] > 0 || l.ambient[2] > 0) ? 1u : 0u;
     out.push_back(p);
   }
   if (out.empty()) out.push_back(LightT{});  // OpenCL buffers cannot be empty
@@ -142,6 +145,9 @@ Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options) {
     throw DeviceError("precision 'reference' needs double precision (cl_khr_fp64), which " +
                       dev.describe() + " does not support; use 'precise'");
   }
+  if (options.half_storage && options.precision == Precision::Reference) {
+    throw InputError("half storage combines with 'precise' or 'fast', not 'reference'");
+  }
   if (options.vector_width != 0 && clamp_width(options.vector_width) != options.vector_width) {
     throw InputError("vector width " + std::to_string(options.vector_width) +
                      " is not one of 2, 4, 8, 16");
@@ -165,10 +171,14 @@ Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options) {
   // avoids the slow path on CPUs. The double reference keeps them.
   if (plan.precision != Precision::Reference) os << " -cl-denorms-are-zero";
   if (plan.precision == Precision::Fast) os << " -cl-mad-enable";
+  if (options.half_storage) os << " -DCLSHADE_HALF_STORAGE";
+  if (options.build_nonce) os << " -DCLSHADE_BUILD_NONCE=" << options.build_nonce;
   plan.options = os.str();
   // Fixed local sizes: every distinct local size is a separate compile on some drivers.
   const std::size_t max_wg = std::max<std::size_t>(1, dev.max_work_group_size);
-  plan.local_vector = std::min<std::size_t>(dev.is_gpu ? 64 : 8, max_wg);
+  // 64 work-items per group: fewer, larger groups cut the driver's per-group cost (on PoCL 3.1,
+  // groups of 8 made a one-light shade of 4M samples about 1.9x slower).
+  plan.local_vector = std::min<std::size_t>(64, max_wg);
   plan.local_scalar = std::min<std::size_t>(dev.is_gpu ? 128 : 64, max_wg);
   return plan;
 }
@@ -184,102 +194,96 @@ struct RawOutputs {
   cl_mem rgb, ambient, diffuse, specular;
 };
 
-// Sets the arguments shared by both kernels and enqueues them; returns kernel seconds.
-ShadeStats dispatch(Context::Impl& ctx, const Scene& scene, const RawSamples& in,
-                    const RawOutputs& out, const ShadeOptions& options) {
-  ShadeStats stats;
-  stats.samples = in.count;
-  stats.lights = scene.lights().size();
-  if (in.count == 0) return stats;
-  const Plan plan = make_plan(ctx.info, options);
-  cl::Program& program = get_program(ctx, "shade.cl", plan.options, &stats.build_seconds);
-  const bool dbl = plan.precision == Precision::Reference;
+// The scene as the kernels read it: uploaded once per shading call, whatever the chunking.
+struct SceneArgs {
+  cl::Buffer lights, materials;
+  std::vector<unsigned char> frame;
+  cl_uint light_count = 0, material_count = 0, flags = 0;
+};
 
-  return cl_call([&] {
-    cl::Buffer lights, materials;
-    std::vector<unsigned char> frame(dbl ? sizeof(clshade_frame_f64) : sizeof(clshade_frame_f32));
-    if (dbl) {
-      auto l = pack_lights<clshade_light_f64, double>(scene);
-      auto m = pack_materials<clshade_material_f64>(scene);
-      lights = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                          l.size() * sizeof(l[0]), l.data());
-      materials = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                             m.size() * sizeof(m[0]), m.data());
-      auto f = pack_frame<clshade_frame_f64>(scene);
-      std::memcpy(frame.data(), &f, sizeof(f));
-    } else {
-      auto l = pack_lights<clshade_light_f32, float>(scene);
-      auto m = pack_materials<clshade_material_f32>(scene);
-      lights = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                          l.size() * sizeof(l[0]), l.data());
-      materials = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
-                             m.size() * sizeof(m[0]), m.data());
-      auto f = pack_frame<clshade_frame_f32>(scene);
-      std::memcpy(frame.data(), &f, sizeof(f));
-    }
-    const cl_uint light_count = static_cast<cl_uint>(scene.lights().size());
-    const cl_uint material_count = static_cast<cl_uint>(scene.materials().size());
-    const cl_uint flags = scene_flags(scene);
+template <typename LightT, typename MaterialT, typename FrameT, typename Real>
+void upload(Context::Impl& ctx, const Scene& scene, SceneArgs& a) {
+  auto l = pack_lights<LightT, Real>(scene);
+  auto m = pack_materials<MaterialT>(scene);
+  a.lights = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                        l.size() * sizeof(l[0]), l.data());
+  a.materials = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
+                           m.size() * sizeof(m[0]), m.data());
+  FrameT f = pack_frame<FrameT>(scene);
+  a.frame.resize(sizeof(f));
+  std::memcpy(a.frame.data(), &f, sizeof(f));
+}
 
-    auto set_args = [&](cl::Kernel& k, cl_ulong first, cl_ulong count) {
-      cl_uint i = 0;
-      k.setArg(i++, first);
-      k.setArg(i++, count);
-      for (cl_mem m :
-           {in.px, in.py, in.pz, in.nx, in.ny, in.nz, in.material_u32, in.material_u16, in.mask}) {
-        cl_int err = clSetKernelArg(k(), i++, sizeof(cl_mem), &m);
-        if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg", err);
-      }
-      k.setArg(i++, material_count);
-      k.setArg(i++, materials);
-      k.setArg(i++, light_count);
-      k.setArg(i++, lights);
-      cl_int err = clSetKernelArg(k(), i++, frame.size(), frame.data());
-      if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg(frame)", err);
-      k.setArg(i++, flags);
-      for (cl_mem m : {out.rgb, out.ambient, out.diffuse, out.specular}) {
-        err = clSetKernelArg(k(), i++, sizeof(cl_mem), &m);
-        if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg", err);
-      }
-    };
+SceneArgs upload_scene(Context::Impl& ctx, const Scene& scene, bool dbl) {
+  SceneArgs a;
+  if (dbl) {
+    upload<clshade_light_f64, clshade_material_f64, clshade_frame_f64, double>(ctx, scene, a);
+  } else {
+    upload<clshade_light_f32, clshade_material_f32, clshade_frame_f32, float>(ctx, scene, a);
+  }
+  a.light_count = static_cast<cl_uint>(scene.lights().size());
+  a.material_count = static_cast<cl_uint>(scene.materials().size());
+  a.flags = scene_flags(scene);
+  return a;
+}
 
-    std::vector<cl::Event> events;
-    std::size_t scalar_first = 0;
-    if (plan.vector_shape) {
-      const std::size_t groups = in.count / plan.width;
-      if (groups > 0) {
-        cl::Kernel k(program, "shade_samples_vector");
-        set_args(k, 0, groups * plan.width);
-        events.emplace_back();
-        ctx.queue.enqueueNDRangeKernel(k, cl::NullRange,
-                                       cl::NDRange(round_up(groups, plan.local_vector)),
-                                       cl::NDRange(plan.local_vector), nullptr, &events.back());
-      }
-      scalar_first = groups * plan.width;
-      stats.vector_width = plan.width;
-    }
-    if (scalar_first < in.count) {
-      cl::Kernel k(program, "shade_samples_scalar");
-      const std::size_t n = in.count - scalar_first;
-      set_args(k, scalar_first, n);
-      events.emplace_back();
-      ctx.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(n, plan.local_scalar)),
-                                     cl::NDRange(plan.local_scalar), nullptr, &events.back());
-    }
-    auto t0 = std::chrono::steady_clock::now();
-    cl::Event::waitForEvents(events);
-    if (ctx.profiling) {
-      for (auto& e : events) {
-        stats.kernel_seconds +=
-            1e-9 * static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
-                                       e.getProfilingInfo<CL_PROFILING_COMMAND_START>());
-      }
-    } else {
-      stats.kernel_seconds =
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    return stats;
-  });
+void set_mem(cl::Kernel& k, cl_uint i, cl_mem m) {
+  cl_int err = clSetKernelArg(k(), i, sizeof(cl_mem), &m);
+  if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg", err);
+}
+
+// Enqueues the vector kernel over the whole groups of W samples and the scalar kernel over the
+// rest (or the scalar kernel over everything). Buffers start at sample `first`.
+void enqueue_shading(Context::Impl& ctx, cl::Program& program, const Plan& plan,
+                     const SceneArgs& scene, const RawSamples& in, const RawOutputs& out,
+                     std::vector<cl::Event>& events) {
+  auto enqueue = [&](const char* name, std::size_t first, std::size_t count, std::size_t items,
+                     std::size_t local) {
+    cl::Kernel k(program, name);
+    cl_uint i = 0;
+    k.setArg(i++, static_cast<cl_ulong>(first));
+    k.setArg(i++, static_cast<cl_ulong>(count));
+    for (cl_mem m :
+         {in.px, in.py, in.pz, in.nx, in.ny, in.nz, in.material_u32, in.material_u16, in.mask})
+      set_mem(k, i++, m);
+    k.setArg(i++, scene.material_count);
+    k.setArg(i++, scene.materials);
+    k.setArg(i++, scene.light_count);
+    k.setArg(i++, scene.lights);
+    cl_int err = clSetKernelArg(k(), i++, scene.frame.size(), scene.frame.data());
+    if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg(frame)", err);
+    k.setArg(i++, scene.flags);
+    for (cl_mem m : {out.rgb, out.ambient, out.diffuse, out.specular}) set_mem(k, i++, m);
+    events.emplace_back();
+    ctx.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(items, local)),
+                                   cl::NDRange(local), nullptr, &events.back());
+  };
+  std::size_t scalar_first = 0;
+  if (plan.vector_shape) {
+    const std::size_t groups = in.count / plan.width;
+    if (groups > 0)
+      enqueue("shade_samples_vector", 0, groups * plan.width, groups, plan.local_vector);
+    scalar_first = groups * plan.width;
+  }
+  if (scalar_first < in.count) {
+    const std::size_t n = in.count - scalar_first;
+    enqueue("shade_samples_scalar", scalar_first, n, n, plan.local_scalar);
+  }
+}
+
+// Device time of finished kernels: profiling when the queue has it, else the wall time since
+// `t0` (adopted queues may lack profiling).
+double kernel_seconds(const Context::Impl& ctx, std::vector<cl::Event>& events,
+                      std::chrono::steady_clock::time_point t0) {
+  cl::Event::waitForEvents(events);
+  if (!ctx.profiling)
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double s = 0;
+  for (auto& e : events) {
+    s += 1e-9 * static_cast<double>(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() -
+                                    e.getProfilingInfo<CL_PROFILING_COMMAND_START>());
+  }
+  return s;
 }
 
 bool finite3(const float v[3]) {
@@ -343,86 +347,181 @@ void check_precision_outputs(const ShadeOptions& options, const Outputs& out) {
 
 Shader::Shader(Context& context) : context_(context) {}
 
+namespace {
+
+// Host-side staging of one chunk: the planar (and, with half storage, 16-bit) arrays the
+// kernels read, kept alive until the chunk's commands have finished.
+struct Chunk {
+  std::size_t first = 0, count = 0;
+  std::vector<float> planes[6];
+  std::vector<cl_half> half_planes[6];
+  cl::Buffer in[6], mat32, mat16, mask, out[4];
+  std::vector<cl_half> half_out[4];
+  std::vector<double> double_out[4];
+};
+
+cl_half to_half(float v) {
+  // Saturate instead of overflowing to infinity (docs/NUMERICS.md).
+  v = std::min(std::max(v, -65504.0f), 65504.0f);
+  return cl_half_from_float(v, CL_HALF_RTE);
+}
+
+}  // namespace
+
 ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outputs& out,
                          const ShadeOptions& options) {
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   validate_samples(scene, samples, out);
   check_precision_outputs(options, out);
   const std::size_t n = samples.size();
   Context::Impl& ctx = context_.impl();
   if (n == 0) return ShadeStats{};
-  (void)make_plan(ctx.info, options);  // reject an impossible precision before any allocation
+  const Plan plan = make_plan(ctx.info, options);
+
+  ShadeStats stats;
+  stats.samples = n;
+  stats.lights = scene.lights().size();
+  stats.vector_width = plan.vector_shape ? plan.width : 1;
+  cl::Program& program = get_program(ctx, "shade.cl", plan.options, &stats.build_seconds);
 
   return cl_call([&] {
-    const bool zero_copy = ctx.info.is_cpu;
-    const bool dbl = options.precision == Precision::Reference;
-    // Planar float arrays are what the kernels read; interleaved input is transposed once.
-    std::vector<float> staged[6];
-    const float* planes[6];
-    const Vec3Input* inputs[2] = {&samples.positions, &samples.normals};
-    for (int a = 0; a < 2; ++a) {
-      const Vec3Input& v = *inputs[a];
-      if (v.is_planar()) {
-        planes[3 * a + 0] = v.x;
-        planes[3 * a + 1] = v.y;
-        planes[3 * a + 2] = v.z;
-      } else {
-        for (int c = 0; c < 3; ++c) staged[3 * a + c].resize(n);
-        float xyz[3];
-        for (std::size_t i = 0; i < n; ++i) {
-          v.get(i, xyz);
-          for (int c = 0; c < 3; ++c) staged[3 * a + c][i] = xyz[c];
-        }
-        for (int c = 0; c < 3; ++c) planes[3 * a + c] = staged[3 * a + c].data();
-      }
-    }
-    // On CPU devices the kernels read the host arrays in place.
-    auto input_buffer = [&](const void* p, std::size_t bytes) {
-      cl_mem_flags flags =
-          CL_MEM_READ_ONLY | (zero_copy ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR);
-      return cl::Buffer(ctx.context, flags, bytes, const_cast<void*>(p));
-    };
-    cl::Buffer in_buffers[6];
-    for (int i = 0; i < 6; ++i) in_buffers[i] = input_buffer(planes[i], n * sizeof(float));
-    cl::Buffer mat32, mat16, mask;
-    if (samples.material_u32) mat32 = input_buffer(samples.material_u32, n * 4);
-    if (samples.material_u16) mat16 = input_buffer(samples.material_u16, n * 2);
-    if (samples.mask) mask = input_buffer(samples.mask, n);
-
-    const std::size_t real_bytes = dbl ? sizeof(double) : sizeof(float);
+    const bool dbl = plan.precision == Precision::Reference;
+    const bool half = options.half_storage;
+    const bool cpu = ctx.info.is_cpu;
+    const SceneArgs scene_args = upload_scene(ctx, scene, dbl);
     float* user_out[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
-    cl::Buffer out_buffers[4];
-    for (int i = 0; i < 4; ++i) {
-      if (!user_out[i] && !(i == 0 && out.rgb_double)) continue;
-      out_buffers[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY, 3 * n * real_bytes);
-    }
+    bool wanted[4];
+    for (int i = 0; i < 4; ++i) wanted[i] = user_out[i] || (i == 0 && out.rgb_double);
 
-    RawSamples raw{n,
-                   in_buffers[0](),
-                   in_buffers[1](),
-                   in_buffers[2](),
-                   in_buffers[3](),
-                   in_buffers[4](),
-                   in_buffers[5](),
-                   mat32(),
-                   mat16(),
-                   mask()};
-    RawOutputs raw_out{out_buffers[0](), out_buffers[1](), out_buffers[2](), out_buffers[3]()};
-    ShadeStats stats = dispatch(ctx, scene, raw, raw_out, options);
+    // Chunk size: as many samples as the memory budget holds, a whole number of vector groups
+    // so that every sample meets the same kernel as in a single dispatch.
+    const std::size_t in_bytes = half ? 2 : 4, out_bytes = dbl ? 8 : half ? 2 : 4;
+    std::size_t per_sample = 6 * in_bytes + (samples.material_u32 ? 4 : 0) +
+                             (samples.material_u16 ? 2 : 0) + (samples.mask ? 1 : 0);
+    for (bool w : wanted) per_sample += w ? 3 * out_bytes : 0;
+    std::size_t budget = options.memory_budget_bytes
+                             ? options.memory_budget_bytes
+                             : std::max<std::size_t>(ctx.info.max_alloc_bytes / 4, 1 << 20);
+    const std::size_t granule = plan.width * plan.local_vector;
+    std::size_t chunk = std::max<std::size_t>(budget / per_sample / granule, 1) * granule;
+    chunk = std::min(chunk, n);
 
-    // Read back only after every kernel succeeded.
-    std::vector<double> tmp;
-    for (int i = 0; i < 4; ++i) {
-      if (!out_buffers[i]()) continue;
-      if (!dbl) {
-        ctx.queue.enqueueReadBuffer(out_buffers[i], CL_TRUE, 0, 3 * n * sizeof(float), user_out[i]);
-        continue;
+    // Planar float input straight from the caller on CPU devices: no copy at all.
+    const bool direct_in =
+        cpu && !half && samples.positions.is_planar() && samples.normals.is_planar();
+    // On CPU devices float32 results go straight into the caller's arrays (inputs are
+    // validated first, so a rejected call still writes nothing).
+    const bool direct_out = cpu && !dbl && !half;
+    const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
+
+    auto read_only = [&](void* p, std::size_t bytes, bool host_ptr) {
+      return cl::Buffer(ctx.context,
+                        CL_MEM_READ_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                        bytes, p);
+    };
+
+    std::vector<Chunk> chunks;
+    chunks.reserve((n + chunk - 1) / chunk);
+    std::vector<cl::Event> events;
+    for (std::size_t first = 0; first < n; first += chunk) {
+      chunks.emplace_back();
+      Chunk& c = chunks.back();
+      c.first = first;
+      c.count = std::min(chunk, n - first);
+      const std::size_t m = c.count;
+      // Staging happens on the host while the device works on the previous chunk.
+      for (int a = 0; a < 2; ++a) {
+        const Vec3Input& v = *vecs[a];
+        const float* src[3] = {v.x, v.y, v.z};
+        if (!v.is_planar() || half) {
+          float xyz[3];
+          for (int k = 0; k < 3; ++k) {
+            if (half) c.half_planes[3 * a + k].resize(m);
+            if (!v.is_planar()) c.planes[3 * a + k].resize(m);
+          }
+          for (std::size_t i = 0; i < m; ++i) {
+            v.get(first + i, xyz);
+            for (int k = 0; k < 3; ++k) {
+              if (half) {
+                c.half_planes[3 * a + k][i] = to_half(xyz[k]);
+              } else {
+                c.planes[3 * a + k][i] = xyz[k];
+              }
+            }
+          }
+        }
+        for (int k = 0; k < 3; ++k) {
+          const int p = 3 * a + k;
+          if (half) {
+            c.in[p] = read_only(c.half_planes[p].data(), m * 2, false);
+          } else if (v.is_planar()) {
+            c.in[p] = read_only(const_cast<float*>(src[k] + first), m * 4, direct_in);
+          } else {
+            c.in[p] = read_only(c.planes[p].data(), m * 4, cpu);
+          }
+        }
       }
-      tmp.resize(3 * n);
-      ctx.queue.enqueueReadBuffer(out_buffers[i], CL_TRUE, 0, 3 * n * sizeof(double), tmp.data());
-      if (i == 0 && out.rgb_double) std::copy(tmp.begin(), tmp.end(), out.rgb_double);
-      if (user_out[i])
-        for (std::size_t k = 0; k < 3 * n; ++k) user_out[i][k] = static_cast<float>(tmp[k]);
+      if (samples.material_u32)
+        c.mat32 = read_only(const_cast<std::uint32_t*>(samples.material_u32 + first), m * 4, cpu);
+      if (samples.material_u16)
+        c.mat16 = read_only(const_cast<std::uint16_t*>(samples.material_u16 + first), m * 2, cpu);
+      if (samples.mask) c.mask = read_only(const_cast<std::uint8_t*>(samples.mask + first), m, cpu);
+      for (int i = 0; i < 4; ++i) {
+        if (!wanted[i]) continue;
+        if (direct_out) {
+          c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
+                                3 * m * sizeof(float), user_out[i] + 3 * first);
+        } else {
+          c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY, 3 * m * out_bytes);
+        }
+      }
+      RawSamples raw{m,         c.in[0](), c.in[1](), c.in[2](), c.in[3](),
+                     c.in[4](), c.in[5](), c.mat32(), c.mat16(), c.mask()};
+      RawOutputs raw_out{c.out[0](), c.out[1](), c.out[2](), c.out[3]()};
+      enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, events);
+      // Results come back after the kernels, in queue order, without blocking the host.
+      for (int i = 0; i < 4; ++i) {
+        if (!wanted[i] || direct_out) continue;
+        void* dst;
+        if (dbl) {
+          c.double_out[i].resize(3 * m);
+          dst = c.double_out[i].data();
+        } else if (half) {
+          c.half_out[i].resize(3 * m);
+          dst = c.half_out[i].data();
+        } else {
+          dst = user_out[i] + 3 * first;
+        }
+        ctx.queue.enqueueReadBuffer(c.out[i], CL_FALSE, 0, 3 * m * out_bytes, dst);
+      }
+    }
+    stats.kernel_seconds = kernel_seconds(ctx, events, t0);
+    for (Chunk& c : chunks) {
+      for (int i = 0; i < 4; ++i) {
+        if (!wanted[i]) continue;
+        if (direct_out) {
+          // Mapping makes the device's writes visible in the host array (no copy on CPUs).
+          void* p = ctx.queue.enqueueMapBuffer(c.out[i], CL_TRUE, CL_MAP_READ, 0,
+                                               3 * c.count * sizeof(float));
+          ctx.queue.enqueueUnmapMemObject(c.out[i], p);
+        }
+      }
+    }
+    ctx.queue.finish();
+    for (Chunk& c : chunks) {
+      const std::size_t base = 3 * c.first, len = 3 * c.count;
+      for (int i = 0; i < 4; ++i) {
+        if (!c.double_out[i].empty()) {
+          if (i == 0 && out.rgb_double)
+            std::copy(c.double_out[i].begin(), c.double_out[i].end(), out.rgb_double + base);
+          if (user_out[i])
+            for (std::size_t k = 0; k < len; ++k)
+              user_out[i][base + k] = static_cast<float>(c.double_out[i][k]);
+        }
+        if (!c.half_out[i].empty())
+          for (std::size_t k = 0; k < len; ++k)
+            user_out[i][base + k] = cl_half_to_float(c.half_out[i][k]);
+      }
     }
     stats.total_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -432,18 +531,31 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
 
 ShadeStats shade_device(Shader& shader, const Scene& scene, const DeviceSamples& samples,
                         const DeviceOutputs& out, const ShadeOptions& options) {
-  auto t0 = std::chrono::steady_clock::now();
+  const auto t0 = std::chrono::steady_clock::now();
   if (samples.count == 0) return ShadeStats{};
   if (!samples.px || !samples.py || !samples.pz || !samples.nx || !samples.ny || !samples.nz)
     throw InputError("shade_device: a position or normal buffer is null");
   if (!out.rgb) throw InputError("shade_device: the rgb output buffer is null");
-  RawSamples raw{samples.count, samples.px, samples.py,           samples.pz, samples.nx,
-                 samples.ny,    samples.nz, samples.material_u32, nullptr,    samples.mask};
-  RawOutputs raw_out{out.rgb, out.ambient, out.diffuse, out.specular};
-  ShadeStats stats = dispatch(shader.context().impl(), scene, raw, raw_out, options);
-  stats.total_seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  return stats;
+  if (options.half_storage) throw InputError("shade_device: half storage takes host arrays");
+  Context::Impl& ctx = shader.context().impl();
+  const Plan plan = make_plan(ctx.info, options);
+  ShadeStats stats;
+  stats.samples = samples.count;
+  stats.lights = scene.lights().size();
+  stats.vector_width = plan.vector_shape ? plan.width : 1;
+  cl::Program& program = get_program(ctx, "shade.cl", plan.options, &stats.build_seconds);
+  return cl_call([&] {
+    const SceneArgs scene_args = upload_scene(ctx, scene, plan.precision == Precision::Reference);
+    RawSamples raw{samples.count, samples.px, samples.py,           samples.pz, samples.nx,
+                   samples.ny,    samples.nz, samples.material_u32, nullptr,    samples.mask};
+    RawOutputs raw_out{out.rgb, out.ambient, out.diffuse, out.specular};
+    std::vector<cl::Event> events;
+    enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, events);
+    stats.kernel_seconds = kernel_seconds(ctx, events, t0);
+    stats.total_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return stats;
+  });
 }
 
 const char* to_string(Precision precision) {
