@@ -8,7 +8,7 @@
  * log2(m) = (m - 1) q(m) with q a degree-4 least-squares fit of log2(m)/(m - 1). The factor
  * (m - 1) keeps the error relative (below 5.8e-5), so a power x^p keeps its relative error
  * below about 10 * 0.69 * 5.8e-5 wherever x^p > 2^-10, whatever p. No division. */
-static inline realv CLSHADE_FN(log2)(realv x) {
+static inline realv CLSHADE_FN(log2v)(realv x) {
   const intv bits = CLSHADE_AS_INTV(x);
   intv e = ((bits >> 23) & 0xff) - 127;
   realv m = CLSHADE_AS_REALV((bits & 0x007fffff) | 0x3f800000);
@@ -25,7 +25,7 @@ static inline realv CLSHADE_FN(log2)(realv x) {
 
 /* 1/sqrt(x) for x > 0: the classic bit-level first guess and two Newton steps (relative error
  * below 5e-6); avoids a square root and a division per light. */
-static inline realv CLSHADE_FN(rsqrt)(realv x) {
+static inline realv CLSHADE_FN(rsqrtv)(realv x) {
   realv y = CLSHADE_AS_REALV(0x5f375a86 - (CLSHADE_AS_INTV(x) >> 1));
   const realv h = 0.5f * x;
   y = y * fma(-h * y, y, 1.5f);
@@ -33,7 +33,7 @@ static inline realv CLSHADE_FN(rsqrt)(realv x) {
   return y;
 }
 
-static inline realv CLSHADE_FN(exp2)(realv y) {
+static inline realv CLSHADE_FN(exp2v)(realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = rint(yc);
   const realv f = yc - k;
@@ -46,6 +46,6 @@ static inline realv CLSHADE_FN(exp2)(realv y) {
 }
 
 static inline realv CLSHADE_FN(pow01)(realv x, realv p) {
-  const realv r = CLSHADE_FN(exp2)(p * CLSHADE_FN(log2)(x));
+  const realv r = CLSHADE_FN(exp2v)(p * CLSHADE_FN(log2v)(x));
   return (p == 0.0f) ? (realv)1.0f : (x == 0.0f) ? (realv)0.0f : r;
 }

@@ -8,15 +8,15 @@
 
 #ifdef CLSHADE_REAL_IS_DOUBLE
 
-static inline realv CLSHADE_FN(log2)(realv x) { return log2(x); }
-static inline realv CLSHADE_FN(exp2)(realv y) { return exp2(y); }
+static inline realv CLSHADE_FN(log2v)(realv x) { return log2(x); }
+static inline realv CLSHADE_FN(exp2v)(realv y) { return exp2(y); }
 
 #else
 
 /* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), then
  * log2(m) = 2/ln2 atanh(t), t = (m - 1)/(m + 1), |t| <= 0.1716, by its series to t^9
  * (truncation below 1e-9). */
-static inline realv CLSHADE_FN(log2)(realv x) {
+static inline realv CLSHADE_FN(log2v)(realv x) {
   const intv bits = CLSHADE_AS_INTV(x);
   intv e = ((bits >> 23) & 0xff) - 127;
   realv m = CLSHADE_AS_REALV((bits & 0x007fffff) | 0x3f800000);
@@ -36,7 +36,7 @@ static inline realv CLSHADE_FN(log2)(realv x) {
 /* 2^y for y <= 0 (the only range clshade needs): y = k + f with k = rint(y), |f| <= 1/2,
  * 2^f by its Taylor series to f^7 (truncation below 5e-9), 2^k by building the exponent
  * bits. Results below 2^-126 are flushed to 0. */
-static inline realv CLSHADE_FN(exp2)(realv y) {
+static inline realv CLSHADE_FN(exp2v)(realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = rint(yc);
   const realv f = yc - k;
@@ -54,10 +54,10 @@ static inline realv CLSHADE_FN(exp2)(realv y) {
 
 #endif
 
-static inline realv CLSHADE_FN(rsqrt)(realv x) { return rsqrt(x); }
+static inline realv CLSHADE_FN(rsqrtv)(realv x) { return rsqrt(x); }
 
 /* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0 (docs/NUMERICS.md). */
 static inline realv CLSHADE_FN(pow01)(realv x, realv p) {
-  const realv r = CLSHADE_FN(exp2)(p * CLSHADE_FN(log2)(x));
+  const realv r = CLSHADE_FN(exp2v)(p * CLSHADE_FN(log2v)(x));
   return (p == (REAL)0) ? (realv)(REAL)1 : (x == (REAL)0) ? (realv)(REAL)0 : r;
 }

@@ -57,7 +57,8 @@ typedef clshade_frame_f32 frame_t;
     }                                         \
   } while (0)
 
-/* Function names carry the width, so each shape gets its own copy of the maths. */
+/* Function names carry the width, so each shape gets its own copy of the maths. (Names that
+ * are built-ins, like log2, would be expanded: PoCL defines them as macros.) */
 #define CLSHADE_FN(name) CLSHADE_CAT(CLSHADE_CAT(clshade_, name), CLSHADE_CAT(_w, W))
 #define CLSHADE_AS_INTV(x) CLSHADE_CAT(as_, intv)(x)
 #define CLSHADE_AS_REALV(x) CLSHADE_CAT(as_, realv)(x)

@@ -145,7 +145,7 @@ __kernel void KERNEL_NAME(
       const realv dist2 = wx * wx + wy * wy + wz * wz;
       /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
        * (without a cone) counts. */
-      const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrt)(dist2) : (realv)(REAL)0;
+      const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrtv)(dist2) : (realv)(REAL)0;
       const realv dist = dist2 * inv;
       lx = wx * inv;
       ly = wy * inv;

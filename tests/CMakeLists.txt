@@ -9,6 +9,7 @@ add_executable(clshade_tests ${CLSHADE_TEST_SOURCES} test_support.cpp)
 target_link_libraries(clshade_tests PRIVATE clshade GTest::gtest GTest::gtest_main OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json glm::glm)
 target_include_directories(clshade_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/kernels
+  ${CMAKE_SOURCE_DIR}/host/lib
   ${CMAKE_BINARY_DIR}/generated)
 target_compile_definitions(clshade_tests PRIVATE
   CLSHADE_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -1,6 +1,18 @@
 // What a Context holds; shared by device.cpp, program_cache.cpp and shader.cpp.
 #pragma once
 
+// The bindings' settings, the same for every file that includes them (the library sets them
+// on its command line too).
+#ifndef CL_HPP_ENABLE_EXCEPTIONS
+#define CL_HPP_ENABLE_EXCEPTIONS
+#endif
+#ifndef CL_HPP_TARGET_OPENCL_VERSION
+#define CL_HPP_TARGET_OPENCL_VERSION 120
+#endif
+#ifndef CL_HPP_MINIMUM_OPENCL_VERSION
+#define CL_HPP_MINIMUM_OPENCL_VERSION 120
+#endif
+
 #include <CL/opencl.hpp>
 #include <map>
 #include <string>

@@ -1,7 +1,6 @@
 // Building the shading program for a device, once per options string.
 #pragma once
 
-#include <CL/opencl.hpp>
 #include <string>
 
 #include "context_impl.hpp"

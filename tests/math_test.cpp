@@ -1,0 +1,243 @@
+// The kernels' own transcendental approximations (kernels/math_precise.cl, math_fast.cl), each
+// measured over its whole input range against double precision on the host. The functions are
+// the ones compiled into the shading program: the test appends its kernels to that source.
+#include <CL/cl.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "clshade/clshade.hpp"
+#include "clshade/opencl_interop.hpp"
+#include "program_cache.hpp"
+
+namespace clshade {
+namespace {
+
+// Calls one function of the vector shape (16 lanes) over float inputs.
+const char* kTestKernels = R"CLC(
+__kernel void test_log2(__global const float* x, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_log2v_w16(vload16(i, x)), i, y);
+}
+__kernel void test_exp2(__global const float* x, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_exp2v_w16(vload16(i, x)), i, y);
+}
+__kernel void test_rsqrt(__global const float* x, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_rsqrtv_w16(vload16(i, x)), i, y);
+}
+__kernel void test_pow01(__global const float* x, __global const float* p, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_pow01_w16(vload16(i, x), vload16(i, p)), i, y);
+}
+)CLC";
+
+struct Errors {
+  double max_rel = 0, max_abs = 0, at = 0;
+};
+
+class KernelMath : public testing::TestWithParam<Precision> {
+ protected:
+  static Context& context() {
+    static Context ctx("cpu");
+    return ctx;
+  }
+
+  // Runs `name` over `x` (and `p` for pow01), 16 lanes per work-item.
+  std::vector<float> run(const char* name, std::vector<float> x, std::vector<float> p = {}) {
+    const std::size_t n = x.size();
+    const std::size_t padded = (n + 15) / 16 * 16;
+    x.resize(padded, x.empty() ? 1.0f : x.back());
+    if (!p.empty()) p.resize(padded, p.back());
+    cl_context ctx = opencl_context(context());
+    cl_command_queue q = opencl_queue(context());
+    cl_device_id dev;
+    clGetCommandQueueInfo(q, CL_QUEUE_DEVICE, sizeof(dev), &dev, nullptr);
+    std::string src = kernel_source("shade.cl") + kTestKernels;
+    const char* text = src.c_str();
+    cl_int err;
+    cl_program prog = clCreateProgramWithSource(ctx, 1, &text, nullptr, &err);
+    std::string opts =
+        "-cl-std=CL1.2 -cl-denorms-are-zero -DCLSHADE_VECTOR_WIDTH=16 -DCLSHADE_PRECISION=" +
+        std::to_string(static_cast<int>(GetParam()));
+    err = clBuildProgram(prog, 1, &dev, opts.c_str(), nullptr, nullptr);
+    if (err != CL_SUCCESS) {
+      std::size_t len = 0;
+      clGetProgramBuildInfo(prog, dev, CL_PROGRAM_BUILD_LOG, 0, nullptr, &len);
+      std::string log(len, '\0');
+      clGetProgramBuildInfo(prog, dev, CL_PROGRAM_BUILD_LOG, len, log.data(), nullptr);
+      ADD_FAILURE() << "build failed:\n" << log;
+    }
+    cl_kernel k = clCreateKernel(prog, name, &err);
+    EXPECT_EQ(err, CL_SUCCESS) << name;
+    cl_mem bx =
+        clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded * 4, x.data(), &err);
+    cl_mem bp = p.empty() ? nullptr
+                          : clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded * 4,
+                                           p.data(), &err);
+    cl_mem by = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, padded * 4, nullptr, &err);
+    cl_uint a = 0;
+    clSetKernelArg(k, a++, sizeof(cl_mem), &bx);
+    if (bp) clSetKernelArg(k, a++, sizeof(cl_mem), &bp);
+    clSetKernelArg(k, a++, sizeof(cl_mem), &by);
+    std::size_t global = padded / 16;
+    EXPECT_EQ(clEnqueueNDRangeKernel(q, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
+              CL_SUCCESS);
+    std::vector<float> y(padded);
+    clEnqueueReadBuffer(q, by, CL_TRUE, 0, padded * 4, y.data(), 0, nullptr, nullptr);
+    clReleaseMemObject(bx);
+    if (bp) clReleaseMemObject(bp);
+    clReleaseMemObject(by);
+    clReleaseKernel(k);
+    clReleaseProgram(prog);
+    y.resize(n);
+    return y;
+  }
+
+  bool fast() const { return GetParam() == Precision::Fast; }
+};
+
+// Every 64th float from FLT_MIN to 1 (all exponents, 16M values), plus a few above 1.
+std::vector<float> log2_inputs() {
+  std::vector<float> x;
+  std::uint32_t lo, hi;
+  float fmin = std::numeric_limits<float>::min(), one = 1.0f;
+  std::memcpy(&lo, &fmin, 4);
+  std::memcpy(&hi, &one, 4);
+  for (std::uint32_t b = lo; b <= hi; b += 64) {
+    float v;
+    std::memcpy(&v, &b, 4);
+    x.push_back(v);
+  }
+  for (float v : {1.0f, 1.0000001f, 1.5f, 2.0f, 1e10f}) x.push_back(v);
+  return x;
+}
+
+TEST_P(KernelMath, Log2RelativeErrorOverAllNormalFloatsUpToOne) {
+  std::vector<float> x = log2_inputs();
+  std::vector<float> y = run("test_log2", x);
+  Errors e;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double want = std::log2(static_cast<double>(x[i]));
+    if (want == 0) {
+      ASSERT_EQ(y[i], 0.0f) << "log2(1) must be exactly 0";
+      continue;
+    }
+    const double rel = std::abs(y[i] - want) / std::abs(want);
+    if (rel > e.max_rel) e = {rel, 0, x[i]};
+  }
+  // What a power needs is the relative error of log2 x: it becomes the relative error of
+  // p log2 x. precise: a few ulp (series truncation is below 1e-9); fast: the fitted
+  // polynomial's 5.8e-5 plus rounding.
+  const double bound = fast() ? 6.5e-5 : 4 * std::ldexp(1.0, -23);
+  EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
+  RecordProperty("max_rel_err", std::to_string(e.max_rel));
+  std::printf("log2 (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()), e.max_rel,
+              e.at);
+}
+
+TEST_P(KernelMath, Exp2RelativeErrorOverTheNonPositiveRange) {
+  std::vector<float> y_in;
+  for (int i = 0; i <= 4000000; ++i) y_in.push_back(-126.0f * static_cast<float>(i) / 4000000.0f);
+  for (int k = 0; k <= 126; ++k) y_in.push_back(-static_cast<float>(k));
+  for (float v : {-126.5f, -127.0f, -150.0f, -1e30f, -std::numeric_limits<float>::infinity()})
+    y_in.push_back(v);
+  std::vector<float> r = run("test_exp2", y_in);
+  Errors e;
+  for (std::size_t i = 0; i < y_in.size(); ++i) {
+    if (y_in[i] < -126.0f) {
+      EXPECT_EQ(r[i], 0.0f) << "2^" << y_in[i] << " flushes to 0";
+      continue;
+    }
+    const double want = std::exp2(static_cast<double>(y_in[i]));
+    const double rel = std::abs(r[i] - want) / want;
+    if (rel > e.max_rel) e = {rel, 0, y_in[i]};
+  }
+  // precise: the series to f^7 truncates below 5e-9, so rounding dominates (a few ulp);
+  // fast: the series to f^4 truncates at (ln2 / 2)^5 / 5! = 4.2e-5 at |f| = 1/2, plus the
+  // higher terms and rounding (5.6e-5 measured).
+  const double bound = fast() ? 6e-5 : 4 * std::ldexp(1.0, -23);
+  EXPECT_LE(e.max_rel, bound) << "worst at y = " << e.at;
+  std::printf("exp2 (%s): max relative error %.3g at y = %.9g\n", to_string(GetParam()), e.max_rel,
+              e.at);
+}
+
+TEST_P(KernelMath, Pow01RelativeErrorWhereTheResultMatters) {
+  std::vector<float> x, p;
+  const float exponents[] = {0.0f,  0.25f,  0.5f,    1.0f, 2.5f, 8.0f,
+                             31.5f, 100.3f, 1000.7f, 1e4f, 1e5f, 1e6f};
+  for (float e : exponents) {
+    for (int i = 0; i <= 20000; ++i) {
+      // Log-spaced bases in [1e-6, 1], denser near 1 where large exponents live.
+      const double t = static_cast<double>(i) / 20000.0;
+      x.push_back(static_cast<float>(std::pow(10.0, -6.0 * t * t)));
+      p.push_back(e);
+    }
+    x.push_back(0.0f);
+    p.push_back(e);
+    x.push_back(1.0f);
+    p.push_back(e);
+  }
+  std::vector<float> r = run("test_pow01", x, p);
+  Errors e;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    if (p[i] == 0.0f) {
+      ASSERT_EQ(r[i], 1.0f) << "x^0 = 1, including 0^0";
+      continue;
+    }
+    if (x[i] == 0.0f) {
+      ASSERT_EQ(r[i], 0.0f) << "0^p = 0 for p > 0";
+      continue;
+    }
+    const double want = std::pow(static_cast<double>(x[i]), static_cast<double>(p[i]));
+    ASSERT_TRUE(std::isfinite(r[i]));
+    ASSERT_LE(r[i], 1.0f) << "x^p never exceeds 1 for x <= 1";
+    // Below 2^-20 a power is far under every output bound's absolute floor; there only the
+    // absolute error matters.
+    if (want < std::ldexp(1.0, -20)) {
+      ASSERT_LE(std::abs(r[i] - want), std::ldexp(1.0, -20)) << x[i] << "^" << p[i];
+      continue;
+    }
+    const double rel = std::abs(r[i] - want) / want;
+    if (rel > e.max_rel) e = {rel, p[i], x[i]};
+  }
+  // |p log2 x| <= 20 where the result is above 2^-20, so the relative error is at most
+  // 20 ln2 times log2's relative error plus exp2's: precise 20 * 0.69 * 4.8e-7 + 4.8e-7 < 8e-6,
+  // fast 20 * 0.69 * 6.5e-5 + 6e-5 < 1e-3.
+  const double bound = fast() ? 1e-3 : 8e-6;
+  EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at << ", p = " << e.max_abs;
+  std::printf("pow01 (%s): max relative error %.3g at x = %.9g, p = %g\n", to_string(GetParam()),
+              e.max_rel, e.at, e.max_abs);
+}
+
+TEST_P(KernelMath, RsqrtRelativeErrorAcrossTheFloatRange) {
+  std::vector<float> x;
+  for (int i = 0; i <= 2000000; ++i)
+    x.push_back(static_cast<float>(std::pow(10.0, -36.0 + 72.0 * i / 2000000.0)));
+  std::vector<float> r = run("test_rsqrt", x);
+  Errors e;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double want = 1.0 / std::sqrt(static_cast<double>(x[i]));
+    const double rel = std::abs(r[i] - want) / want;
+    if (rel > e.max_rel) e = {rel, 0, x[i]};
+  }
+  // precise: the built-in rsqrt (OpenCL allows 2 ulp); fast: two Newton steps from the
+  // bit-level guess leave at most 4.7e-6 relative.
+  const double bound = fast() ? 5e-6 : 2 * std::ldexp(1.0, -23);
+  EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
+  std::printf("rsqrt (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()), e.max_rel,
+              e.at);
+}
+
+INSTANTIATE_TEST_SUITE_P(FloatModes, KernelMath,
+                         testing::Values(Precision::Precise, Precision::Fast),
+                         [](const testing::TestParamInfo<Precision>& info) {
+                           return to_string(info.param);
+                         });
+
+}  // namespace
+}  // namespace clshade
