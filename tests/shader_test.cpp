@@ -1,10 +1,12 @@
 // The OpenCL kernels against the double-precision scalar reference, on seeded random scenes.
 #include "clshade/shader.hpp"
 
+#include <CL/cl_half.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <random>
 
 #include "clshade/errors.hpp"
@@ -300,6 +302,126 @@ TEST(Shader, RebuildsNothingWhenOnlyLightValuesChange) {
   scene.set_light(1, moved);
   ShadeStats second = shader.shade(scene, samples.view(), out);
   EXPECT_EQ(second.build_seconds, 0.0);
+}
+
+TEST(Shader, ChunkedStreamingGivesTheSameBitsAsOneDispatch) {
+  std::mt19937 rng(23);
+  Scene scene = test::random_scene(rng, {1, 3, 2, SpecularModel::Phong, false, 3});
+  SampleBuffer samples = test::random_samples(rng, 20011, 3);
+  samples.mask.assign(samples.size(), 1);
+  samples.mask[7] = 0;
+  const std::size_t n = samples.size();
+  for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar}) {
+    for (bool interleaved : {false, true}) {
+      std::vector<float> one(3 * n), chunked(3 * n), pos;
+      Samples view = samples.view();
+      if (interleaved) {
+        for (std::size_t i = 0; i < n; ++i)
+          pos.insert(pos.end(), {samples.px[i], samples.py[i], samples.pz[i]});
+        view.positions = Vec3Input::interleaved(pos, 3);
+      }
+      Outputs out;
+      out.size = n;
+      ShadeOptions o;
+      o.shape = shape;
+      Shader shader(context());
+      out.rgb = one.data();
+      shader.shade(scene, view, out, o);
+      // About 1500 samples' worth of buffers per chunk: 14 chunks, the last one partial.
+      o.memory_budget_bytes = 64 * 1024;
+      out.rgb = chunked.data();
+      shader.shade(scene, view, out, o);
+      for (std::size_t k = 0; k < 3 * n; ++k)
+        ASSERT_EQ(one[k], chunked[k])
+            << "element " << k << (interleaved ? " interleaved" : " planar");
+    }
+  }
+}
+
+// Half storage rounds positions and normals to half on the way in and the outputs on the way
+// out; the shading itself is the float mode's. So against the double reference on the
+// half-rounded inputs, each channel is within the mode's bound plus one rounding to half
+// (2^-11 relative).
+TEST(Shader, HalfStorageIsTheFloatModeOnHalfRoundedInputsAndOutputs) {
+  std::mt19937 rng(24);
+  Scene scene = test::random_scene(rng, {1, 3, 2, SpecularModel::Blinn, false, 1});
+  SampleBuffer samples = test::random_samples(rng, 4099, 0);
+  SampleBuffer rounded = samples;
+  for (auto* v : {&rounded.px, &rounded.py, &rounded.pz, &rounded.nx, &rounded.ny, &rounded.nz})
+    for (float& f : *v) f = cl_half_to_float(cl_half_from_float(f, CL_HALF_RTE));
+  const std::size_t n = samples.size();
+  std::vector<double> ref(3 * n);
+  shade_reference(scene, rounded.view(), ref.data());
+  const std::vector<double> mag = test::term_magnitude(scene, rounded);
+  double p = 0;
+  for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
+  for (const auto& l : scene.lights()) p = std::max<double>(p, l.exponent);
+  for (Precision precision : {Precision::Precise, Precision::Fast}) {
+    for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar}) {
+      std::vector<float> rgb(3 * n);
+      Outputs out;
+      out.rgb = rgb.data();
+      out.size = n;
+      ShadeOptions o;
+      o.precision = precision;
+      o.shape = shape;
+      o.half_storage = true;
+      Shader(context()).shade(scene, samples.view(), out, o);
+      std::size_t failures = 0;
+      for (std::size_t i = 0; i < n; ++i) {
+        if (test::discontinuity_margin(scene, rounded, i) < 1e-5) continue;
+        for (int c = 0; c < 3; ++c) {
+          const double r = ref[3 * i + c];
+          const double mode =
+              precision == Precision::Precise
+                  ? 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * std::abs(r) + std::ldexp(1.0, -24)
+                  : (std::abs(r) <= 1.0 ? 1.0 / 1024.0 : 1e-3 * std::abs(r));
+          const double tol = mode + std::ldexp(std::abs(r), -11) + 1e-7 * mag[3 * i + c];
+          if (!(std::abs(rgb[3 * i + c] - r) <= tol) && failures++ < 5)
+            ADD_FAILURE() << to_string(precision) << " sample " << i << " channel " << c << ": "
+                          << rgb[3 * i + c] << " vs " << r << ", tolerance " << tol;
+        }
+      }
+      EXPECT_EQ(failures, 0u);
+    }
+  }
+}
+
+TEST(Shader, HalfStorageSaturatesAtTheLargestHalf) {
+  SceneDesc d;
+  d.eye = {0, 0, 5};
+  Material m;
+  m.name = "bright";
+  m.emission = {1e6f, 70000.0f, 1.0f};
+  d.materials = {m};
+  Scene scene(d);
+  SampleBuffer s = test::random_samples(*std::make_unique<std::mt19937>(25), 20, 0);
+  std::vector<float> rgb(60);
+  Outputs out;
+  out.rgb = rgb.data();
+  out.size = 20;
+  ShadeOptions o;
+  o.half_storage = true;
+  Shader(context()).shade(scene, s.view(), out, o);
+  for (int i = 0; i < 20; ++i) {
+    EXPECT_EQ(rgb[3 * i + 0], 65504.0f);
+    EXPECT_EQ(rgb[3 * i + 1], 65504.0f);
+    EXPECT_EQ(rgb[3 * i + 2], 1.0f);
+  }
+}
+
+TEST(Shader, HalfStorageWithReferencePrecisionIsRejected) {
+  std::mt19937 rng(26);
+  Scene scene = test::random_scene(rng, {});
+  SampleBuffer s = test::random_samples(rng, 4, 0);
+  std::vector<float> rgb(12);
+  Outputs out;
+  out.rgb = rgb.data();
+  out.size = 4;
+  ShadeOptions o;
+  o.precision = Precision::Reference;
+  o.half_storage = true;
+  EXPECT_THROW(Shader(context()).shade(scene, s.view(), out, o), InputError);
 }
 
 TEST(Shader, ParsesPrecisionAndShapeNames) {

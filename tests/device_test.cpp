@@ -1,0 +1,83 @@
+// Device listing and selection.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+
+#include "clshade/context.hpp"
+#include "clshade/errors.hpp"
+
+namespace clshade {
+namespace {
+
+TEST(Device, ListsAtLeastOneDeviceWithItsCapabilities) {
+  auto devices = list_devices();
+  ASSERT_FALSE(devices.empty());
+  const DeviceInfo& d = devices.front();
+  EXPECT_FALSE(d.platform_name.empty());
+  EXPECT_FALSE(d.device_name.empty());
+  EXPECT_GE(d.preferred_vector_width_float, 1u);
+  EXPECT_GE(d.compute_units, 1u);
+  EXPECT_NE(d.describe().find(d.device_name), std::string::npos);
+}
+
+TEST(Device, SelectsByIndexKindAndNameSubstring) {
+  auto devices = list_devices();
+  const DeviceInfo& first = devices.front();
+  const std::string index =
+      std::to_string(first.platform_index) + ":" + std::to_string(first.device_index);
+  EXPECT_EQ(select_device(index).device_name, first.device_name);
+  // A case-insensitive piece of the name finds the device.
+  std::string piece = first.device_name.substr(0, 6);
+  for (auto& c : piece) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  EXPECT_EQ(select_device(piece).device_name, first.device_name);
+  if (first.is_cpu) {
+    EXPECT_TRUE(select_device("cpu").is_cpu);
+  }
+}
+
+TEST(Device, DefaultPrefersAGpuThenACpu) {
+  auto devices = list_devices();
+  bool any_gpu = false;
+  for (const auto& d : devices) any_gpu |= d.is_gpu;
+  unsetenv("CLSHADE_DEVICE");
+  DeviceInfo chosen = select_device("");
+  if (any_gpu) {
+    EXPECT_TRUE(chosen.is_gpu);
+  } else {
+    EXPECT_TRUE(chosen.is_cpu);
+  }
+}
+
+TEST(Device, EnvironmentVariableSelectsWhenNoSelectorIsGiven) {
+  auto devices = list_devices();
+  const DeviceInfo& last = devices.back();
+  const std::string index =
+      std::to_string(last.platform_index) + ":" + std::to_string(last.device_index);
+  setenv("CLSHADE_DEVICE", index.c_str(), 1);
+  DeviceInfo chosen = select_device("");
+  unsetenv("CLSHADE_DEVICE");
+  EXPECT_EQ(chosen.platform_index, last.platform_index);
+  EXPECT_EQ(chosen.device_index, last.device_index);
+}
+
+TEST(Device, UnknownSelectorThrowsAndListsTheDevices) {
+  try {
+    select_device("no-such-device-anywhere");
+    FAIL() << "expected DeviceError";
+  } catch (const DeviceError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("no OpenCL device matches 'no-such-device-anywhere'"), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find(list_devices().front().device_name), std::string::npos) << msg;
+  }
+  EXPECT_THROW(select_device("99:0"), DeviceError);
+}
+
+TEST(Device, ContextReportsTheDeviceItOpened) {
+  Context ctx("0:0");
+  EXPECT_EQ(ctx.device().platform_index, 0u);
+  EXPECT_EQ(ctx.device().device_index, 0u);
+}
+
+}  // namespace
+}  // namespace clshade

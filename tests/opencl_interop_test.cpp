@@ -1,0 +1,87 @@
+// Adopting a user's OpenCL context and queue, and shading buffers that stay on the device.
+#include "clshade/opencl_interop.hpp"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "clshade/clshade.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+cl_mem upload(cl_context ctx, const std::vector<float>& v) {
+  cl_int err;
+  cl_mem m = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, v.size() * sizeof(float),
+                            const_cast<float*>(v.data()), &err);
+  EXPECT_EQ(err, CL_SUCCESS);
+  return m;
+}
+
+TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
+  // The user's own objects, made with the plain C API and no profiling on the queue.
+  cl_platform_id platform;
+  ASSERT_EQ(clGetPlatformIDs(1, &platform, nullptr), CL_SUCCESS);
+  cl_device_id device;
+  ASSERT_EQ(clGetDeviceIDs(platform, CL_DEVICE_TYPE_ALL, 1, &device, nullptr), CL_SUCCESS);
+  cl_int err;
+  cl_context user_ctx = clCreateContext(nullptr, 1, &device, nullptr, nullptr, &err);
+  ASSERT_EQ(err, CL_SUCCESS);
+  cl_command_queue user_queue = clCreateCommandQueue(user_ctx, device, 0, &err);
+  ASSERT_EQ(err, CL_SUCCESS);
+
+  std::mt19937 rng(41);
+  Scene scene = test::random_scene(rng, {1, 2, 2, SpecularModel::Phong, false, 3});
+  SampleBuffer s = test::random_samples(rng, 333, 3);
+  const std::size_t n = s.size();
+  {
+    Context ctx = adopt_opencl(user_ctx, device, user_queue);
+    EXPECT_EQ(opencl_context(ctx), user_ctx);
+    EXPECT_EQ(opencl_queue(ctx), user_queue);
+    Shader shader(ctx);
+
+    DeviceSamples ds;
+    ds.count = n;
+    ds.px = upload(user_ctx, s.px);
+    ds.py = upload(user_ctx, s.py);
+    ds.pz = upload(user_ctx, s.pz);
+    ds.nx = upload(user_ctx, s.nx);
+    ds.ny = upload(user_ctx, s.ny);
+    ds.nz = upload(user_ctx, s.nz);
+    ds.material_u32 = clCreateBuffer(user_ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, n * 4,
+                                     s.material.data(), &err);
+    DeviceOutputs dout;
+    dout.rgb = clCreateBuffer(user_ctx, CL_MEM_READ_WRITE, 3 * n * sizeof(float), nullptr, &err);
+    ShadeStats stats = shade_device(shader, scene, ds, dout);
+    EXPECT_EQ(stats.samples, n);
+    EXPECT_GT(stats.kernel_seconds, 0.0);  // wall time, since the queue has no profiling
+
+    std::vector<float> on_device(3 * n), on_host(3 * n);
+    clEnqueueReadBuffer(user_queue, dout.rgb, CL_TRUE, 0, 3 * n * sizeof(float), on_device.data(),
+                        0, nullptr, nullptr);
+    Outputs out;
+    out.rgb = on_host.data();
+    out.size = n;
+    shader.shade(scene, s.view(), out);
+    // Same device, same program, same inputs: the same bits.
+    for (std::size_t k = 0; k < 3 * n; ++k) ASSERT_EQ(on_device[k], on_host[k]) << "element " << k;
+
+    for (cl_mem m : {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
+      clReleaseMemObject(m);
+  }
+  // The Context retained and released its own references; the user's are still valid.
+  cl_uint refs = 0;
+  EXPECT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(refs), &refs, nullptr),
+            CL_SUCCESS);
+  EXPECT_GE(refs, 1u);
+  clReleaseCommandQueue(user_queue);
+  clReleaseContext(user_ctx);
+}
+
+TEST(OpenclInterop, NullObjectsAreRejected) {
+  EXPECT_THROW(adopt_opencl(nullptr, nullptr, nullptr), InputError);
+}
+
+}  // namespace
+}  // namespace clshade

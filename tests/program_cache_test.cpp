@@ -1,0 +1,60 @@
+// Assembling and building the shading program.
+#include "program_cache.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clshade/errors.hpp"
+
+namespace clshade {
+namespace {
+
+TEST(ProgramCache, InlinesEveryEmbeddedIncludeSoTheDriverNeedsNoFiles) {
+  const std::string src = kernel_source("shade.cl");
+  EXPECT_EQ(src.find("#include \""), std::string::npos);
+  // The layout header's structs and both kernels are there.
+  EXPECT_NE(src.find("clshade_light_f32"), std::string::npos);
+  EXPECT_NE(src.find("shade_samples_vector"), std::string::npos);
+  EXPECT_NE(src.find("shade_samples_scalar"), std::string::npos);
+  // Line markers keep compiler messages pointing at the real files.
+  EXPECT_NE(src.find("#line 1 \"shade_body.cl\""), std::string::npos);
+}
+
+TEST(ProgramCache, UnknownKernelFileIsAnError) { EXPECT_THROW(kernel_source("nope.cl"), Error); }
+
+TEST(ProgramCache, BuildsOncePerOptionsString) {
+  Context ctx;
+  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_VECTOR_WIDTH=8";
+  double first = -1, second = -1;
+  cl::Program& a = get_program(ctx.impl(), "shade.cl", options, &first);
+  cl::Program& b = get_program(ctx.impl(), "shade.cl", options, &second);
+  EXPECT_EQ(&a, &b);
+  EXPECT_GT(first, 0.0);
+  EXPECT_EQ(second, 0.0);
+}
+
+TEST(ProgramCache, BuildFailureCarriesTheCallTheErrorNameTheOptionsAndTheLog) {
+  Context ctx;
+  // float5 does not exist: the vector shape fails to compile.
+  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_VECTOR_WIDTH=5";
+  try {
+    get_program(ctx.impl(), "shade.cl", options);
+    FAIL() << "expected OpenCLError";
+  } catch (const OpenCLError& e) {
+    EXPECT_EQ(e.code(), -11);  // CL_BUILD_PROGRAM_FAILURE
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("clBuildProgram(shade.cl)"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("-DCLSHADE_VECTOR_WIDTH=5"), std::string::npos) << msg;
+    EXPECT_FALSE(e.build_log().empty());
+    EXPECT_NE(e.build_log().find("shade"), std::string::npos) << e.build_log();
+  }
+}
+
+TEST(ProgramCache, ErrorNamesAreReadable) {
+  EXPECT_EQ(opencl_error_name(-5), "CL_OUT_OF_RESOURCES");
+  EXPECT_EQ(opencl_error_name(-54), "CL_INVALID_WORK_GROUP_SIZE");
+  EXPECT_EQ(opencl_error_name(-9999), "CL_UNKNOWN_ERROR(-9999)");
+}
+
+}  // namespace
+}  // namespace clshade
