@@ -1,8 +1,6 @@
 /* Transcendentals for Precision::Fast, expanded once per kernel shape like math_precise.cl:
- * the same range reductions with shorter series. log2: atanh series to t^5 (truncation below
- * 2e-6); exp2: Taylor series to f^4 (relative error below 4.3e-5). A specular power x^p then
- * has a relative error of about 0.69 p 2e-6 + 4.3e-5, within Fast's 1e-3 for p up to ~500;
- * tests/math_test.cpp measures both over their whole input ranges. */
+ * the same range reductions with cheaper approximations and no divisions. Each one's error
+ * over its whole input range is measured by tests/math_test.cpp (docs/NUMERICS.md). */
 
 /* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), and
  * log2(m) = (m - 1) q(m) with q a degree-4 least-squares fit of log2(m)/(m - 1). The factor
@@ -33,6 +31,8 @@ static inline realv CLSHADE_FN(rsqrtv)(realv x) {
   return y;
 }
 
+/* 2^y for y <= 0, as in math_precise.cl with the Taylor series cut at f^4 (relative error
+ * below 6e-5). */
 static inline realv CLSHADE_FN(exp2v)(realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = rint(yc);
@@ -45,6 +45,7 @@ static inline realv CLSHADE_FN(exp2v)(realv y) {
   return (y < -126.0f) ? (realv)0.0f : p * scale;
 }
 
+/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0. */
 static inline realv CLSHADE_FN(pow01)(realv x, realv p) {
   const realv r = CLSHADE_FN(exp2v)(p * CLSHADE_FN(log2v)(x));
   return (p == 0.0f) ? (realv)1.0f : (x == 0.0f) ? (realv)0.0f : r;
