@@ -14,6 +14,7 @@ option(CLSHADE_BUILD_TOOLS "Build the clshade and clshade-bench tools" ${PROJECT
 
 include(GNUInstallDirs)
 include(cmake/embed.cmake)
+include(cmake/sanitizers.cmake)
 
 include(cmake/clshadeDependencies.cmake)
 
@@ -37,6 +38,7 @@ add_library(clshade
   host/lib/samples.cpp
   host/lib/device.cpp
   host/lib/program_cache.cpp
+  host/lib/disk_cache.cpp
   host/lib/shader.cpp
   host/lib/reference.cpp
   host/lib/gbuffer_exr.cpp
@@ -59,7 +61,7 @@ set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 if(CLSHADE_BUILD_TOOLS)
   add_executable(clshade-cli host/cli/main.cpp host/cli/args.cpp host/cli/render.cpp host/cli/shade.cpp
-    host/cli/devices.cpp)
+    host/cli/devices.cpp host/cli/warm.cpp)
   set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
   target_link_libraries(clshade-cli PRIVATE clshade)
   target_compile_options(clshade-cli PRIVATE -Wall -Wextra)
@@ -86,4 +88,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake ${CMAKE_CURRENT_BI
 if(CLSHADE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(CLSHADE_FUZZ)
+  add_subdirectory(fuzz)
 endif()

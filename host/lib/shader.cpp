@@ -368,6 +368,14 @@ cl_half to_half(float v) {
 
 }  // namespace
 
+double Shader::prepare(const Scene& scene, const ShadeOptions& options) {
+  (void)scene;  // the program does not depend on the scene yet
+  double seconds = 0;
+  const Plan plan = make_plan(context_.impl().info, options);
+  get_program(context_.impl(), "shade.cl", plan.options, &seconds);
+  return seconds;
+}
+
 ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outputs& out,
                          const ShadeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();

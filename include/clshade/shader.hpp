@@ -59,6 +59,11 @@ class Shader {
   ShadeStats shade(const Scene& scene, const Samples& samples, const Outputs& out,
                    const ShadeOptions& options = {});
 
+  // Builds (or loads from the caches) the program that shade() would use for this scene and
+  // these options, so the first frame pays no compile. Returns the build time in seconds
+  // (0 when it was already in memory).
+  double prepare(const Scene& scene, const ShadeOptions& options = {});
+
   Context& context() { return context_; }
 
  private:
