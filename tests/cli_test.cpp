@@ -136,7 +136,8 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   ASSERT_EQ(img.height, 32);
   ASSERT_EQ(img.channels, 12);
   ASSERT_EQ(img.names[0], "R");
-  // The same shading through the API (same device, same precision) gives the same numbers.
+  // The same shading through the API (same device, same precision, and the tool's automatic
+  // origin) gives the same numbers.
   Context ctx;
   Shader shader(ctx);
   const std::size_t n = in.g.samples.size();
@@ -144,7 +145,9 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   Outputs o;
   o.rgb = rgb.data();
   o.size = n;
-  shader.shade(Scene::from_json_file(in.scene), in.g.samples.view(), o);
+  ShadeOptions options;
+  options.origin_mode = OriginMode::Auto;
+  shader.shade(Scene::from_json_file(in.scene), in.g.samples.view(), o, options);
   for (std::size_t i = 0; i < n; ++i)
     for (int c = 0; c < 3; ++c) ASSERT_EQ(img.pixels[i * 12 + c], rgb[3 * i + c]) << "sample " << i;
 }

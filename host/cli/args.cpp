@@ -67,11 +67,23 @@ int Args::get_int(const std::string& name, int fallback, int min, int max) const
 
 ShadeOptions shade_options(const Args& args) {
   ShadeOptions o;
+  // World-space G-buffers far from the origin keep their precision (docs/NUMERICS.md).
+  o.origin_mode = OriginMode::Auto;
   try {
     if (args.has("precision")) o.precision = parse_precision(args.get("precision"));
     if (args.has("shape")) o.shape = parse_kernel_shape(args.get("shape"));
   } catch (const InputError& e) {
     throw UsageError(e.what());
+  }
+  if (args.has("nonfinite")) {
+    const std::string v = args.get("nonfinite");
+    if (v == "reject") {
+      o.nonfinite = NonFinitePolicy::Reject;
+    } else if (v == "zero") {
+      o.nonfinite = NonFinitePolicy::ShadeAsZero;
+    } else {
+      throw UsageError("--nonfinite must be reject or zero, got '" + v + "'");
+    }
   }
   return o;
 }

@@ -26,11 +26,14 @@ const char* kHelp =
     "  --scene S        an embedded scene name (default: default) or a JSON scene file whose\n"
     "                   materials cover the demo's material indices\n"
     "  --precision P    reference, precise (default) or fast\n"
-    "  --shape S        kernel shape: auto (default), vector or scalar\n";
+    "  --shape S        kernel shape: auto (default), vector or scalar\n"
+    "  --nonfinite P    samples with NaN or infinite positions or normals: reject (default,\n"
+    "                   exit 2 naming the count and the first) or zero (shaded black, counted)\n";
 }
 
 int run_render(const std::vector<std::string>& argv) {
-  Args args(argv, {"out", "width", "height", "device", "scene", "precision", "shape"}, {"aovs"});
+  Args args(argv, {"out", "width", "height", "device", "scene", "precision", "shape", "nonfinite"},
+            {"aovs"});
   if (args.help()) {
     std::cout << kHelp;
     return 0;

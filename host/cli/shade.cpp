@@ -20,11 +20,14 @@ const char* kHelp =
     "  --aovs           EXR only: also write ambient.R/G/B, diffuse.R/G/B, specular.R/G/B\n"
     "  --device D       OpenCL device: P:D, gpu, cpu or part of a name\n"
     "  --precision P    reference, precise (default) or fast\n"
-    "  --shape S        kernel shape: auto (default), vector or scalar\n";
+    "  --shape S        kernel shape: auto (default), vector or scalar\n"
+    "  --nonfinite P    samples with NaN or infinite positions or normals: reject (default,\n"
+    "                   exit 2 naming the count and the first) or zero (shaded black, counted)\n";
 }
 
 int run_shade(const std::vector<std::string>& argv) {
-  Args args(argv, {"scene", "gbuffer", "out", "device", "precision", "shape"}, {"aovs"});
+  Args args(argv, {"scene", "gbuffer", "out", "device", "precision", "shape", "nonfinite"},
+            {"aovs"});
   if (args.help()) {
     std::cout << kHelp;
     return 0;
@@ -68,7 +71,11 @@ int run_shade(const std::vector<std::string>& argv) {
   write_image(out_path, gbuffer.width, gbuffer.height, layers);
   std::cout << "device:      " << context.device().describe() << "\n"
             << "samples:     " << n << " (" << gbuffer.width << "x" << gbuffer.height << "), "
-            << stats.lights << " lights\n"
+            << stats.lights << " lights"
+            << (stats.nonfinite_samples ? ", " + std::to_string(stats.nonfinite_samples) +
+                                              " non-finite samples shaded as 0"
+                                        : std::string())
+            << "\n"
             << std::fixed << std::setprecision(3) << "kernel time: " << stats.kernel_seconds * 1e3
             << " ms\n"
             << "total time:  " << stats.total_seconds * 1e3 << " ms\n"

@@ -290,15 +290,25 @@ bool finite3(const float v[3]) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
 }
 
+// What validate_samples learnt about the samples.
+struct SampleScan {
+  std::size_t nonfinite = 0;
+  std::vector<std::uint8_t> mask;  // non-empty: replaces Samples::mask (ShadeAsZero found some)
+  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};  // bounding box of the shaded positions
+  bool any = false;
+};
+
 // Everything that can be wrong with host samples, checked before anything is written.
-void validate_samples(const Scene& scene, const Samples& s, const Outputs& out) {
+SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs& out,
+                            const ShadeOptions& options) {
+  SampleScan scan;
   const std::size_t n = s.positions.count;
   auto mismatch = [&](const char* what, std::size_t m) {
     throw InputError(std::string("sample arrays have mismatched lengths: positions ") +
                      std::to_string(n) + ", " + what + " " + std::to_string(m));
   };
   if (s.normals.count != n) mismatch("normals", s.normals.count);
-  if (n == 0) return;
+  if (n == 0) return scan;
   if (s.positions.empty() || s.normals.empty()) throw InputError("positions or normals are null");
   if (s.material_u16 && s.material_u32)
     throw InputError("give either 16-bit or 32-bit material indices, not both");
@@ -307,21 +317,17 @@ void validate_samples(const Scene& scene, const Samples& s, const Outputs& out) 
   if (!out.rgb && !out.rgb_double) throw InputError("no output array (Outputs::rgb is null)");
   if (out.size < n) mismatch("outputs", out.size);
 
+  const bool zero_bad = options.nonfinite == NonFinitePolicy::ShadeAsZero;
   const std::size_t materials = scene.materials().size();
-  std::size_t bad = 0, first_bad = 0;
+  std::size_t first_bad = 0;
   std::string first_what;
   for (std::size_t i = 0; i < n; ++i) {
     if (s.masked_out(i)) continue;  // background samples are never read for shading
-    const std::uint32_t m = s.material(i);
-    if (m >= materials) {
-      throw InputError("sample " + std::to_string(i) + ": material index " + std::to_string(m) +
-                       " is beyond the scene's " + std::to_string(materials) + " materials");
-    }
     float p[3], nn[3];
     s.positions.get(i, p);
     s.normals.get(i, nn);
     if (!finite3(p) || !finite3(nn)) {
-      if (bad++ == 0) {
+      if (scan.nonfinite++ == 0) {
         first_bad = i;
         std::ostringstream os;
         const float* v = finite3(p) ? nn : p;
@@ -329,13 +335,45 @@ void validate_samples(const Scene& scene, const Samples& s, const Outputs& out) 
            << ")";
         first_what = os.str();
       }
+      if (zero_bad) {
+        if (scan.mask.empty()) {
+          scan.mask.assign(n, 1);
+          if (s.mask) std::copy(s.mask, s.mask + n, scan.mask.begin());
+        }
+        scan.mask[i] = 0;
+        continue;  // never shaded, so its material index does not matter
+      }
+    }
+    const std::uint32_t m = s.material(i);
+    if (m >= materials) {
+      throw InputError("sample " + std::to_string(i) + ": material index " + std::to_string(m) +
+                       " is beyond the scene's " + std::to_string(materials) + " materials");
+    }
+    if (finite3(p)) {
+      for (int k = 0; k < 3; ++k) {
+        scan.lo[k] = scan.any ? std::min<double>(scan.lo[k], p[k]) : p[k];
+        scan.hi[k] = scan.any ? std::max<double>(scan.hi[k], p[k]) : p[k];
+      }
+      scan.any = true;
     }
   }
-  if (bad) {
-    throw InputError(std::to_string(bad) +
+  if (scan.nonfinite && !zero_bad) {
+    throw InputError(std::to_string(scan.nonfinite) +
                      " samples have non-finite positions or normals; the first is sample " +
                      std::to_string(first_bad) + " with " + first_what);
   }
+  return scan;
+}
+
+// The scene with its eye and light positions moved by -origin, computed in double.
+Scene rebased(const Scene& scene, const std::array<double, 3>& origin) {
+  SceneDesc d = scene.desc();
+  auto move = [&](Vec3& v) {
+    for (int k = 0; k < 3; ++k) v[k] = static_cast<float>(static_cast<double>(v[k]) - origin[k]);
+  };
+  move(d.eye);
+  for (Light& l : d.lights) move(l.position);
+  return Scene(std::move(d));
 }
 
 void check_precision_outputs(const ShadeOptions& options, const Outputs& out) {
@@ -376,17 +414,35 @@ double Shader::prepare(const Scene& scene, const ShadeOptions& options) {
   return seconds;
 }
 
-ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outputs& out,
+ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const Outputs& out,
                          const ShadeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
-  validate_samples(scene, samples, out);
+  const SampleScan scan = validate_samples(scene_in, samples_in, out, options);
   check_precision_outputs(options, out);
-  const std::size_t n = samples.size();
+  const std::size_t n = samples_in.size();
   Context::Impl& ctx = context_.impl();
   if (n == 0) return ShadeStats{};
   const Plan plan = make_plan(ctx.info, options);
 
+  // Non-finite samples under ShadeAsZero join the mask.
+  Samples samples = samples_in;
+  if (!scan.mask.empty()) {
+    samples.mask = scan.mask.data();
+    samples.mask_count = n;
+  }
+  // Large coordinates: the scene, and with Auto the samples too, are rebased in double.
+  std::array<double, 3> origin{0, 0, 0};
+  bool rebase_samples = false;
+  if (options.origin_mode == OriginMode::Given) origin = options.origin;
+  if (options.origin_mode == OriginMode::Auto && scan.any) {
+    for (int k = 0; k < 3; ++k) origin[k] = 0.5 * (scan.lo[k] + scan.hi[k]);
+    rebase_samples = true;
+  }
+  const bool rebase_scene = origin[0] != 0 || origin[1] != 0 || origin[2] != 0;
+  const Scene scene = rebase_scene ? rebased(scene_in, origin) : scene_in;
+
   ShadeStats stats;
+  stats.nonfinite_samples = scan.nonfinite;
   stats.samples = n;
   stats.lights = scene.lights().size();
   stats.vector_width = plan.vector_shape ? plan.width : 1;
@@ -415,8 +471,7 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
     chunk = std::min(chunk, n);
 
     // Planar float input straight from the caller on CPU devices: no copy at all.
-    const bool direct_in =
-        cpu && !half && samples.positions.is_planar() && samples.normals.is_planar();
+    const bool direct_in = cpu && !half;
     // On CPU devices float32 results go straight into the caller's arrays (inputs are
     // validated first, so a rejected call still writes nothing).
     const bool direct_out = cpu && !dbl && !half;
@@ -441,14 +496,18 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
       for (int a = 0; a < 2; ++a) {
         const Vec3Input& v = *vecs[a];
         const float* src[3] = {v.x, v.y, v.z};
-        if (!v.is_planar() || half) {
+        const bool rebase = a == 0 && rebase_samples;
+        if (!v.is_planar() || half || rebase) {
           float xyz[3];
           for (int k = 0; k < 3; ++k) {
             if (half) c.half_planes[3 * a + k].resize(m);
-            if (!v.is_planar()) c.planes[3 * a + k].resize(m);
+            if (!v.is_planar() || rebase) c.planes[3 * a + k].resize(m);
           }
           for (std::size_t i = 0; i < m; ++i) {
             v.get(first + i, xyz);
+            if (rebase)
+              for (int k = 0; k < 3; ++k)
+                xyz[k] = static_cast<float>(static_cast<double>(xyz[k]) - origin[k]);
             for (int k = 0; k < 3; ++k) {
               if (half) {
                 c.half_planes[3 * a + k][i] = to_half(xyz[k]);
@@ -462,7 +521,7 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
           const int p = 3 * a + k;
           if (half) {
             c.in[p] = read_only(c.half_planes[p].data(), m * 2, false);
-          } else if (v.is_planar()) {
+          } else if (v.is_planar() && !rebase) {
             c.in[p] = read_only(const_cast<float*>(src[k] + first), m * 4, direct_in);
           } else {
             c.in[p] = read_only(c.planes[p].data(), m * 4, cpu);

@@ -1,6 +1,7 @@
 // Shading sample buffers on the device.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <string>
 
@@ -23,6 +24,21 @@ enum class KernelShape {
   Scalar,  // one sample per work-item (GPUs: coalesced loads)
 };
 
+// What to do with samples whose position or normal is NaN or infinite (masked-out samples are
+// never looked at).
+enum class NonFinitePolicy {
+  Reject,       // throw InputError with the count and the first index; nothing is written
+  ShadeAsZero,  // output 0 for those samples and count them in ShadeStats::nonfinite_samples
+};
+
+// Where sample positions are measured from (large world coordinates, docs/NUMERICS.md).
+enum class OriginMode {
+  None,   // positions are world coordinates, used as they are
+  Given,  // positions are relative to ShadeOptions::origin, a world point held in double
+  Auto,   // positions are world coordinates; the library rebases samples, eye and lights on the
+          // centre of the samples' bounding box, in double, before rounding to float
+};
+
 struct ShadeOptions {
   Precision precision = Precision::Precise;
   KernelShape shape = KernelShape::Auto;
@@ -38,15 +54,19 @@ struct ShadeOptions {
   std::size_t memory_budget_bytes = 0;
   // Non-zero: a distinct program build that bypasses every cache (for measuring cold builds).
   unsigned build_nonce = 0;
+  NonFinitePolicy nonfinite = NonFinitePolicy::Reject;
+  OriginMode origin_mode = OriginMode::None;
+  std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
 };
 
 struct ShadeStats {
   std::size_t samples = 0;
   std::size_t lights = 0;
-  double kernel_seconds = 0.0;  // device time of the shading kernels (event profiling)
-  double total_seconds = 0.0;   // wall time of shade(), transfers included
-  unsigned vector_width = 1;    // samples per work-item that were used
-  double build_seconds = 0.0;   // program build time, 0 when the program was already built
+  double kernel_seconds = 0.0;        // device time of the shading kernels (event profiling)
+  double total_seconds = 0.0;         // wall time of shade(), transfers included
+  unsigned vector_width = 1;          // samples per work-item that were used
+  double build_seconds = 0.0;         // program build time, 0 when the program was already built
+  std::size_t nonfinite_samples = 0;  // samples shaded as 0 under NonFinitePolicy::ShadeAsZero
 };
 
 class Shader {
