@@ -1,1 +1,49 @@
-# clshade-bench: see bench/main.cpp
+# clshade-bench: clshade's kernels against peers and the device's roofline (docs/PERFORMANCE.md).
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+
+# The bench's own kernels, embedded like the library's (array clshade::embedded::bench_kernels).
+clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl)
+
+add_executable(clshade-bench
+  main.cpp
+  options.cpp
+  bench_scene.cpp
+  cost_model.cpp
+  accuracy.cpp
+  timing.cpp
+  report.cpp
+  roofline.cpp
+  modes.cpp
+  opencl_util.cpp
+  peers/host_scene.cpp
+  peers/scalar.cpp
+  peers/openmp.cpp
+  peers/naive_kernel.cpp
+  peers/run.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp)
+target_include_directories(clshade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(clshade-bench PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120
+  CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(clshade-bench PRIVATE clshade nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_compile_options(clshade-bench PRIVATE -Wall -Wextra)
+# The host peers are built the way someone tuning them for this machine would. -ffast-math only
+# compiles openmp.cpp (glibc's vector powf needs it); it is not a link flag, so crtfastmath's
+# flush-to-zero does not leak into the reference or the other peers.
+set_source_files_properties(peers/scalar.cpp PROPERTIES COMPILE_OPTIONS "-O3;-march=native")
+set_source_files_properties(peers/openmp.cpp PROPERTIES COMPILE_OPTIONS
+  "-O3;-march=native;-mprefer-vector-width=512;-ffast-math")
+install(TARGETS clshade-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Smoke test: a tiny run must print a JSON document with the contract's keys and a finite
+# precise error. No timing is asserted: the machine is shared.
+if(CLSHADE_BUILD_TESTS)
+  # The top level enables testing only after add_subdirectory(bench); without this the test
+  # below would be dropped.
+  enable_testing()
+  add_test(NAME clshade_bench_smoke
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke.json -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.cmake)
+  set_tests_properties(clshade_bench_smoke PROPERTIES TIMEOUT 600)
+endif()

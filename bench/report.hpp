@@ -1,0 +1,65 @@
+// What the bench measured, and how it is printed: a table for people, JSON and CSV for tools.
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "accuracy.hpp"
+#include "timing.hpp"
+
+namespace clshade::bench {
+
+// One row: a clshade mode, a peer or a roofline micro-kernel. Optional fields are null in the
+// JSON where they do not apply.
+struct Result {
+  std::string name;
+  std::string kind;       // "clshade", "peer" or "roofline"
+  std::string precision;  // clshade's mode name, or "float" / "double" for peers and rooflines
+  std::string shape;      // clshade's kernel shape, "" elsewhere
+  unsigned vector_width = 0;
+  bool double_math = false;  // bounded by the fp64 FMA ceiling rather than the fp32 one
+
+  std::size_t samples_timed = 0;  // samples each timed run shaded
+  // Times are reported for the full sample count: measured seconds times this factor (> 1 for
+  // peers timed on a subset).
+  double time_scale = 1.0;
+  std::optional<Summary> kernel;      // seconds
+  std::optional<Summary> end_to_end;  // seconds
+  std::optional<double> build_seconds_cold, build_seconds_warm;
+
+  double bytes_per_sample = 0.0;
+  std::optional<double> sample_lights_per_s, gbytes_per_s, gflops_per_s, percent_of_roofline;
+
+  std::optional<Accuracy> accuracy;
+  std::size_t accuracy_samples = 0;
+  std::map<std::string, double> speedup_vs;
+
+  std::vector<std::string> notes;
+  std::string error;  // non-empty: this row could not be measured
+};
+
+struct Target {
+  std::string name;
+  std::string description;
+  std::optional<double> value;
+  double threshold = 0.0;
+  std::string unit;
+  std::optional<bool> met;  // null: not measured in this run
+};
+
+// Everything the JSON says besides the results.
+struct RunInfo {
+  nlohmann::ordered_json header;  // machine, device, command line, parameters, formulas
+  std::vector<Target> targets;
+};
+
+nlohmann::ordered_json to_json(const RunInfo& info, const std::vector<Result>& results);
+void print_csv(std::ostream& os, const std::vector<Result>& results);
+void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
+
+}  // namespace clshade::bench

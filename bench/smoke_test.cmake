@@ -1,0 +1,81 @@
+# Script mode: runs clshade-bench small with --json and checks the document's shape.
+#   cmake -DBENCH=<clshade-bench> -DOUTPUT=<file.json> -P smoke_test.cmake
+cmake_minimum_required(VERSION 3.25)
+execute_process(
+  COMMAND ${BENCH} --samples 4096 --repetitions 1 --warmup 0 --lights point=2,spot=1,directional=1 --json
+  OUTPUT_FILE ${OUTPUT}
+  ERROR_VARIABLE stderr
+  RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "clshade-bench exited with ${rc}:\n${stderr}")
+endif()
+file(READ ${OUTPUT} doc)
+
+function(require_key json)
+  string(JSON value ERROR_VARIABLE err GET "${json}" ${ARGN})
+  if(err)
+    message(FATAL_ERROR "missing key ${ARGN}: ${err}")
+  endif()
+endfunction()
+
+foreach(key device driver cpu_model command_line samples lights light_mix shininess repetitions
+    flops_per_sample_light flops_per_sample results)
+  require_key("${doc}" ${key})
+endforeach()
+string(JSON samples GET "${doc}" samples)
+if(NOT samples EQUAL 4096)
+  message(FATAL_ERROR "samples is ${samples}, expected 4096")
+endif()
+
+string(JSON count LENGTH "${doc}" results)
+if(count EQUAL 0)
+  message(FATAL_ERROR "results is empty")
+endif()
+set(kinds_seen)
+set(precise_found FALSE)
+math(EXPR last "${count} - 1")
+foreach(i RANGE ${last})
+  string(JSON row GET "${doc}" results ${i})
+  foreach(key name kind precision sample_lights_per_s gbytes_per_s max_abs_err max_rel_err
+      nonfinite kernel_seconds_median kernel_seconds_min kernel_seconds_max
+      end_to_end_seconds_median end_to_end_seconds_min end_to_end_seconds_max gflops_per_s
+      percent_of_roofline p999_abs_err max_8bit_diff speedup_vs build_seconds_cold
+      build_seconds_warm)
+    require_key("${row}" ${key})
+  endforeach()
+  string(JSON name GET "${row}" name)
+  string(JSON kind GET "${row}" kind)
+  string(JSON error ERROR_VARIABLE no_error GET "${row}" error)
+  if(NOT error STREQUAL "" AND NOT error MATCHES "-NOTFOUND$" AND NOT error MATCHES "^skipped")
+    message(FATAL_ERROR "${name} failed: ${error}")
+  endif()
+  if(NOT kind MATCHES "^(clshade|peer|roofline)$")
+    message(FATAL_ERROR "${name}: kind '${kind}' is not clshade, peer or roofline")
+  endif()
+  list(APPEND kinds_seen ${kind})
+  if(name STREQUAL "clshade precise")
+    set(precise_found TRUE)
+    string(JSON type TYPE "${row}" max_rel_err)
+    if(NOT type STREQUAL "NUMBER")
+      message(FATAL_ERROR "clshade precise: max_rel_err is ${type}, not a finite number")
+    endif()
+    string(JSON rel GET "${row}" max_rel_err)
+    # JSON has no infinity or NaN; a huge value would still be a broken kernel.
+    if(rel GREATER 1.0e30)
+      message(FATAL_ERROR "clshade precise: max_rel_err ${rel} is not finite")
+    endif()
+    string(JSON rate TYPE "${row}" sample_lights_per_s)
+    if(NOT rate STREQUAL "NUMBER")
+      message(FATAL_ERROR "clshade precise: sample_lights_per_s is ${rate}")
+    endif()
+  endif()
+endforeach()
+if(NOT precise_found)
+  message(FATAL_ERROR "no 'clshade precise' row")
+endif()
+foreach(kind clshade peer roofline)
+  if(NOT kind IN_LIST kinds_seen)
+    message(FATAL_ERROR "no row of kind ${kind}")
+  endif()
+endforeach()
+message(STATUS "clshade-bench JSON: ${count} rows, precise max_rel_err ${rel}")
