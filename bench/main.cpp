@@ -37,6 +37,14 @@ std::string cpu_model() {
   return "unknown";
 }
 
+// The 1-minute load average: on a shared machine it says how much the figures can be trusted.
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1.0;
+  in >> one;
+  return one;
+}
+
 std::string command_line(int argc, char** argv) {
   std::string s;
   for (int i = 0; i < argc; ++i) {
@@ -142,6 +150,7 @@ Json device_json(const DeviceInfo& d) {
 
 int run(const Options& opt, const std::string& cmdline) {
   const auto t_start = std::chrono::steady_clock::now();
+  const double load_start = load_average();
   Context context(opt.device);
   const DeviceInfo& dev = context.device();
   const Scene scene = make_bench_scene(opt.lights, opt.shininess, opt.specular_model);
@@ -152,9 +161,11 @@ int run(const Options& opt, const std::string& cmdline) {
   const double fps = flops_per_sample(opt.specular_model);
   const double fpsl = flops_per_sample_light(opt.lights, opt.specular_model);
 
+  // Steps: the reference, the roofline, then per measurement its preparation and its runs.
+  const std::size_t measurements = 2 * opt.modes.size() + (opt.peers ? 4 : 0);
+  const int rounds = opt.warmup + opt.repetitions;
   Progress progress(1 + roofline_steps(opt.repetitions, opt.warmup) +
-                        opt.modes.size() * mode_steps(opt.repetitions, opt.warmup) +
-                        (opt.peers ? peer_steps(opt.repetitions, opt.warmup) : 0),
+                        measurements * (1 + static_cast<std::size_t>(rounds)),
                     true);
 
   progress.step("double reference on every sample");
@@ -165,63 +176,94 @@ int run(const Options& opt, const std::string& cmdline) {
 
   const Roofline roof = measure_roofline(context, opt.repetitions, opt.warmup, progress);
 
-  Workload w{scene, samples, peer_n, checker, opt.repetitions, opt.warmup, opt.device, progress};
-  std::vector<Result> rows;
+  SharedOutputs outputs;
+  Workload w{scene, samples, peer_n, checker, opt.device, outputs};
+  struct Slot {
+    std::unique_ptr<Measurement> m;
+    Result failed;  // the row when preparing or running it failed
+    bool ok = true;
+  };
+  std::vector<Slot> slots;
   bool failed = false;
-  std::map<std::string, std::uint64_t> hashes;
+  // Returns false when `m` could not be prepared; its row says why.
+  auto add = [&](std::unique_ptr<Measurement> m, const std::string& kind,
+                 const std::string& precision) {
+    progress.step(m->name() + ": build");
+    Slot slot;
+    try {
+      m->prepare();
+    } catch (const DeviceError& e) {
+      // A mode this device cannot run (reference without fp64) is not a failure of the run.
+      slot.ok = false;
+      slot.failed.error = std::string("skipped: ") + e.what();
+    } catch (const std::exception& e) {
+      slot.ok = false;
+      slot.failed.error = e.what();
+      failed = true;
+      std::cerr << "clshade-bench: " << m->name() << ": " << e.what() << "\n";
+    }
+    if (!slot.ok) {
+      slot.failed.name = m->name();
+      slot.failed.kind = kind;
+      slot.failed.precision = precision;
+    }
+    const bool ok = slot.ok;
+    slot.m = std::move(m);
+    slots.push_back(std::move(slot));
+    return ok;
+  };
   for (const Mode& mode : opt.modes) {
-    KernelShape other = KernelShape::Scalar;
-    for (KernelShape shape : {KernelShape::Auto, KernelShape::Scalar}) {
-      if (shape != KernelShape::Auto) shape = other;
-      Result r;
+    auto primary = make_clshade_measurement(context, w, mode, KernelShape::Auto);
+    Measurement* p = primary.get();
+    if (!add(std::move(primary), "clshade", mode.name)) continue;
+    const KernelShape other =
+        picked_shape(*p) == "vector" ? KernelShape::Scalar : KernelShape::Vector;
+    add(make_clshade_measurement(context, w, mode, other), "clshade", mode.name);
+  }
+  if (opt.peers) {
+    for (auto& m : make_peer_measurements(context, w)) add(std::move(m), "peer", "");
+  }
+
+  for (int round = 0; round < rounds; ++round) {
+    const bool timed = round >= opt.warmup;
+    const std::string what = timed ? ": run " + std::to_string(round - opt.warmup + 1) + "/" +
+                                         std::to_string(opt.repetitions)
+                                   : ": warm-up";
+    for (Slot& slot : slots) {
+      if (!slot.ok) continue;
+      progress.step(slot.m->name() + what);
       try {
-        std::uint64_t hash = 0;
-        r = run_clshade_mode(context, w, mode, shape, shape == KernelShape::Auto ? &hash : nullptr);
-        if (shape == KernelShape::Auto) {
-          hashes[mode.name] = hash;
-          other = r.shape == "vector" ? KernelShape::Scalar : KernelShape::Vector;
-        }
-      } catch (const DeviceError& e) {
-        // A mode this device cannot run (reference without fp64) is not a failure of the run.
-        r = Result{};
-        r.name = "clshade " + mode.name;
-        r.kind = "clshade";
-        r.precision = mode.name;
-        r.error = std::string("skipped: ") + e.what();
-        rows.push_back(r);
-        break;
+        slot.m->run(timed, round == rounds - 1);
       } catch (const std::exception& e) {
-        r = Result{};
-        r.name = "clshade " + mode.name + (shape == KernelShape::Auto ? "" : " (other shape)");
-        r.kind = "clshade";
-        r.precision = mode.name;
-        r.error = e.what();
+        slot.ok = false;
+        slot.failed = slot.m->result();
+        slot.failed.kernel.reset();
+        slot.failed.end_to_end.reset();
+        slot.failed.accuracy.reset();
+        slot.failed.error = e.what();
         failed = true;
-        std::cerr << "clshade-bench: " << r.name << ": " << e.what() << "\n";
+        std::cerr << "clshade-bench: " << slot.m->name() << ": " << e.what() << "\n";
       }
-      rows.push_back(r);
-      if (!r.error.empty()) break;
     }
   }
+
+  std::vector<Result> rows;
+  for (const Slot& slot : slots) rows.push_back(slot.ok ? slot.m->result() : slot.failed);
   // Half storage that changes no output bit is not in effect.
   for (const auto& [half, full] :
        {std::pair<std::string, std::string>{"precise+half", "precise"}, {"fast+half", "fast"}}) {
-    if (!hashes.count(half) || !hashes.count(full) || hashes[half] != hashes[full]) continue;
+    const Result* h = nullptr;
+    const Result* f = nullptr;
+    for (const Result& r : rows) {
+      if (r.name == "clshade " + half && r.error.empty()) h = &r;
+      if (r.name == "clshade " + full && r.error.empty()) f = &r;
+    }
+    if (!h || !f || h->output_hash != f->output_hash) continue;
     for (Result& r : rows) {
       if (r.precision == half)
         r.notes.push_back("outputs are bit-identical to " + full +
                           ": half_storage is not in effect, so the byte count (18 B/sample) "
                           "overstates the bandwidth");
-    }
-  }
-
-  if (opt.peers) {
-    for (Result& r : run_peers(context, w)) {
-      if (!r.error.empty()) {
-        failed = true;
-        std::cerr << "clshade-bench: " << r.name << ": " << r.error << "\n";
-      }
-      rows.push_back(r);
     }
   }
   for (const Result& r : roof.rows) rows.push_back(r);
@@ -271,6 +313,8 @@ int run(const Options& opt, const std::string& cmdline) {
   h["openmp_threads"] = openmp_threads();
   info.targets = evaluate_targets(rows, opt, roof);
   h["run_seconds"] = seconds_since(t_start);
+  h["load_average_start"] = load_start;
+  h["load_average_end"] = load_average();
 
   if (opt.json) {
     std::cout << to_json(info, rows).dump(2) << "\n";

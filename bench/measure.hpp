@@ -1,8 +1,12 @@
 // The measurements: clshade's modes (modes.cpp) and the peers (peers/run.cpp) on one workload.
+// Every measurement is prepared first (program builds), then the runs go round-robin over all
+// of them, warm-up rounds first: on a shared machine the load drifts over a minute, and
+// interleaving spreads that drift evenly instead of penalising whichever mode ran last.
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -18,34 +22,49 @@
 
 namespace clshade::bench {
 
+// Output arrays shared by all measurements: each checks its accuracy right after its last run,
+// before the next one overwrites them, so memory stays flat with the number of modes.
+struct SharedOutputs {
+  std::vector<float> rgb_float;    // 3 per sample
+  std::vector<double> rgb_double;  // 3 per sample
+};
+
 struct Workload {
   const Scene& scene;
   const BenchSamples& samples;
   std::size_t peer_samples;  // the subset the slow peers are timed on
   const AccuracyChecker& checker;
-  int repetitions;
-  int warmup;
   std::string device;  // selector, for the fresh Context of the warm-build measurement
-  Progress& progress;
+  SharedOutputs& outputs;
 };
 
-// The progress steps of one mode (both shapes) and of all peers.
-std::size_t mode_steps(int repetitions, int warmup);
-std::size_t peer_steps(int repetitions, int warmup);
+class Measurement {
+ public:
+  virtual ~Measurement() = default;
+  virtual std::string name() const = 0;
+  // Builds and anything else that must not fall into a timed run; throws on failure.
+  virtual void prepare() {}
+  // One run; `timed` runs are recorded, the `last` one's outputs are checked.
+  virtual void run(bool timed, bool last) = 0;
+  // The row, without the derived rates (derive_rates fills those).
+  virtual Result result() const = 0;
+};
 
 // A clshade mode in the shape the library picks (`shape` Auto: the row "clshade <mode>", with
 // cold and warm build times) or in a forced shape ("clshade <mode> <shape>-shape").
-// `output_hash` receives a hash of the outputs, to tell whether two modes computed the same.
-Result run_clshade_mode(Context& context, const Workload& w, const Mode& mode, KernelShape shape,
-                        std::uint64_t* output_hash);
+std::unique_ptr<Measurement> make_clshade_measurement(Context& context, const Workload& w,
+                                                      const Mode& mode, KernelShape shape);
+// The shape a prepared Auto measurement ran in ("vector" or "scalar").
+std::string picked_shape(const Measurement& auto_measurement);
 
-// Every peer; rows whose peer failed carry the error.
-std::vector<Result> run_peers(Context& context, const Workload& w);
+// The scalar reference, scalar float, OpenMP and naive-kernel peers.
+std::vector<std::unique_ptr<Measurement>> make_peer_measurements(Context& context,
+                                                                 const Workload& w);
 
 // The scalar reference peer's name, which the targets refer to.
 extern const char* const kScalarReferencePeer;
 
-// Fills the rates, the roofline percentage and nothing else, from the median kernel time.
+// Fills the rates and the roofline percentage from the median kernel time.
 void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,
                   double flops_per_sample_light, const Roofline& roofline);
 

@@ -18,104 +18,114 @@ std::uint64_t hash_bytes(const void* p, std::size_t n) {
   return std::hash<std::string_view>{}(std::string_view(static_cast<const char*>(p), n));
 }
 
+class ClshadeMeasurement : public Measurement {
+ public:
+  ClshadeMeasurement(Context& context, const Workload& w, const Mode& mode, KernelShape shape)
+      : w_(w), shader_(context) {
+    primary_ = shape == KernelShape::Auto;
+    dbl_ = mode.precision == Precision::Reference;
+    options_.precision = mode.precision;
+    options_.shape = shape;
+    options_.half_storage = mode.half_storage;
+    r_.kind = "clshade";
+    r_.precision = mode.name;
+    r_.double_math = dbl_;
+    r_.name = "clshade " + mode.name;
+    if (!primary_) r_.name += std::string(" ") + to_string(shape) + "-shape";
+    r_.samples_timed = w.samples.count;
+    r_.bytes_per_sample = bytes_per_sample(dbl_                ? Storage::FloatInDoubleOut
+                                           : mode.half_storage ? Storage::Half
+                                                               : Storage::Float);
+  }
+
+  std::string name() const override { return r_.name; }
+
+  void prepare() override {
+    const std::size_t n_probe = std::min(w_.samples.count, kBuildProbeSamples);
+    std::vector<float> probe_f(3 * n_probe);
+    std::vector<double> probe_d(3 * n_probe);
+    Outputs probe;
+    probe.size = n_probe;
+    if (dbl_)
+      probe.rgb_double = probe_d.data();
+    else
+      probe.rgb = probe_f.data();
+    const Samples probe_samples = w_.samples.view(0, n_probe);
+
+    if (primary_) {
+      ShadeOptions cold = options_;
+      cold.build_nonce = random_nonce();
+      r_.build_seconds_cold = shader_.shade(w_.scene, probe_samples, probe, cold).build_seconds;
+    }
+    const ShadeStats first = shader_.shade(w_.scene, probe_samples, probe, options_);
+    r_.vector_width = first.vector_width;
+    r_.shape = first.vector_width > 1 ? "vector" : "scalar";
+    if (primary_ && first.build_seconds == 0.0) {
+      r_.notes.push_back(
+          "the build_nonce build produced the same program as the default one (build_nonce not "
+          "implemented?): build_seconds_cold may be a cache hit");
+    }
+    if (primary_) {
+      // What a new process pays: the program is in PoCL's on-disk cache, not in the Context.
+      Context fresh(w_.device);
+      Shader fresh_shader(fresh);
+      r_.build_seconds_warm =
+          fresh_shader.shade(w_.scene, probe_samples, probe, options_).build_seconds;
+    }
+  }
+
+  void run(bool timed, bool last) override {
+    const std::size_t n = w_.samples.count;
+    Outputs out;
+    out.size = n;
+    std::vector<float>& f = w_.outputs.rgb_float;
+    std::vector<double>& d = w_.outputs.rgb_double;
+    if (dbl_) {
+      d.resize(std::max(d.size(), 3 * n));
+      out.rgb_double = d.data();
+    } else {
+      f.resize(std::max(f.size(), 3 * n));
+      out.rgb = f.data();
+    }
+    const ShadeStats s = shader_.shade(w_.scene, w_.samples.view(), out, options_);
+    if (timed) {
+      kernel_.push_back(s.kernel_seconds);
+      total_.push_back(s.total_seconds);
+    }
+    if (!last) return;
+    r_.accuracy = dbl_ ? w_.checker.compare(d.data(), 3 * n) : w_.checker.compare(f.data(), 3 * n);
+    r_.accuracy_samples = n;
+    r_.output_hash = dbl_ ? hash_bytes(d.data(), 3 * n * sizeof(double))
+                          : hash_bytes(f.data(), 3 * n * sizeof(float));
+  }
+
+  Result result() const override {
+    Result r = r_;
+    if (!kernel_.empty()) {
+      r.kernel = Summary::of(kernel_);
+      r.end_to_end = Summary::of(total_);
+    }
+    return r;
+  }
+
+ private:
+  const Workload& w_;
+  Shader shader_;
+  ShadeOptions options_;
+  bool primary_ = false;
+  bool dbl_ = false;
+  Result r_;
+  std::vector<double> kernel_, total_;
+};
+
 }  // namespace
 
-std::size_t mode_steps(int repetitions, int warmup) {
-  const std::size_t runs = static_cast<std::size_t>(repetitions + warmup);
-  return (4 + runs) + (2 + runs);
+std::unique_ptr<Measurement> make_clshade_measurement(Context& context, const Workload& w,
+                                                      const Mode& mode, KernelShape shape) {
+  return std::make_unique<ClshadeMeasurement>(context, w, mode, shape);
 }
 
-Result run_clshade_mode(Context& context, const Workload& w, const Mode& mode, KernelShape shape,
-                        std::uint64_t* output_hash) {
-  const bool primary = shape == KernelShape::Auto;
-  const std::size_t n = w.samples.count;
-  const bool dbl = mode.precision == Precision::Reference;
-  Result r;
-  r.kind = "clshade";
-  r.precision = mode.name;
-  r.double_math = dbl;
-  r.name = "clshade " + mode.name;
-  if (!primary) r.name += std::string(" ") + to_string(shape) + "-shape";
-  r.samples_timed = n;
-  r.bytes_per_sample = bytes_per_sample(dbl                 ? Storage::FloatInDoubleOut
-                                        : mode.half_storage ? Storage::Half
-                                                            : Storage::Float);
-  ShadeOptions so;
-  so.precision = mode.precision;
-  so.shape = shape;
-  so.half_storage = mode.half_storage;
-
-  std::vector<float> out_f;
-  std::vector<double> out_d;
-  Outputs out;
-  out.size = n;
-  if (dbl) {
-    out_d.resize(3 * n);
-    out.rgb_double = out_d.data();
-  } else {
-    out_f.resize(3 * n);
-    out.rgb = out_f.data();
-  }
-  const std::size_t n_probe = std::min(n, kBuildProbeSamples);
-  std::vector<float> probe_f(3 * n_probe);
-  std::vector<double> probe_d(3 * n_probe);
-  Outputs probe;
-  probe.size = n_probe;
-  if (dbl)
-    probe.rgb_double = probe_d.data();
-  else
-    probe.rgb = probe_f.data();
-  const Samples probe_samples = w.samples.view(0, n_probe);
-
-  Shader shader(context);
-  if (primary) {
-    w.progress.step(r.name + ": cold build");
-    ShadeOptions cold = so;
-    cold.build_nonce = random_nonce();
-    r.build_seconds_cold = shader.shade(w.scene, probe_samples, probe, cold).build_seconds;
-  }
-  // Builds the program the timed runs use, so that no warm-up count can let a build into them.
-  w.progress.step(r.name + ": build");
-  const ShadeStats first = shader.shade(w.scene, probe_samples, probe, so);
-  if (primary && first.build_seconds == 0.0) {
-    r.notes.push_back(
-        "the build_nonce build produced the same program as the default one (build_nonce not "
-        "implemented?): build_seconds_cold may be a cache hit");
-  }
-
-  std::vector<double> kernel, total;
-  unsigned width = 1;
-  for (int i = 0; i < w.warmup + w.repetitions; ++i) {
-    w.progress.step(r.name + (i < w.warmup ? ": warm-up" : ": run"));
-    const ShadeStats s = shader.shade(w.scene, w.samples.view(), out, so);
-    width = s.vector_width;
-    if (i < w.warmup) continue;
-    kernel.push_back(s.kernel_seconds);
-    total.push_back(s.total_seconds);
-  }
-  r.kernel = Summary::of(kernel);
-  r.end_to_end = Summary::of(total);
-  r.shape = width > 1 ? "vector" : "scalar";
-  r.vector_width = width;
-
-  w.progress.step(r.name + ": accuracy");
-  r.accuracy =
-      dbl ? w.checker.compare(out_d.data(), 3 * n) : w.checker.compare(out_f.data(), 3 * n);
-  r.accuracy_samples = n;
-  if (output_hash) {
-    *output_hash = dbl ? hash_bytes(out_d.data(), out_d.size() * sizeof(double))
-                       : hash_bytes(out_f.data(), out_f.size() * sizeof(float));
-  }
-
-  if (primary) {
-    // A new process pays this: the program is in PoCL's on-disk cache, not in the Context.
-    w.progress.step(r.name + ": warm build");
-    Context fresh(w.device);
-    Shader fresh_shader(fresh);
-    r.build_seconds_warm = fresh_shader.shade(w.scene, probe_samples, probe, so).build_seconds;
-  }
-  return r;
-}
+std::string picked_shape(const Measurement& m) { return m.result().shape; }
 
 void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,
                   double flops_per_sample_light, const Roofline& roofline) {

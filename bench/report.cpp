@@ -157,10 +157,14 @@ void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result
      << "), " << h["specular_model"].get<std::string>() << ", shininess "
      << h["shininess"].get<double>() << "\n";
   os << "  timing:    " << h["warmup"].get<int>() << " warm-up + " << h["repetitions"].get<int>()
-     << " timed runs each; median [min, max]; kernel = OpenCL event time (host peers: wall)\n";
+     << " timed rounds, round-robin over all rows; median [min, max];\n"
+     << "             kernel = OpenCL event time (host peers: wall time)\n";
   os << "  flops:     " << fmt("%.1f", h["flops_per_sample_light"].get<double>())
      << " per sample-light + " << fmt("%.0f", h["flops_per_sample"].get<double>())
      << " per sample (see --help)\n";
+  os << "  load:      " << fmt("%.2f", h["load_average_start"].get<double>()) << " at the start, "
+     << fmt("%.2f", h["load_average_end"].get<double>()) << " at the end (1-minute average, "
+     << h["cpu_threads"].get<unsigned>() << " CPUs)\n";
   os << "  reference: double, " << h["reference_threads"].get<int>() << " threads, "
      << fmt("%.2f", h["reference_seconds"].get<double>()) << " s for the full set\n\n";
 

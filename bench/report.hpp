@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -41,6 +42,9 @@ struct Result {
 
   std::vector<std::string> notes;
   std::string error;  // non-empty: this row could not be measured
+
+  // Not reported: a hash of the outputs, to tell whether two modes computed the same bits.
+  std::uint64_t output_hash = 0;
 };
 
 struct Target {
