@@ -39,6 +39,7 @@ add_library(clshade
   host/lib/device.cpp
   host/lib/program_cache.cpp
   host/lib/disk_cache.cpp
+  host/lib/features.cpp
   host/lib/shader.cpp
   host/lib/reference.cpp
   host/lib/gbuffer_exr.cpp

@@ -23,6 +23,37 @@
 
 #include "layout.h"
 
+/* Specular model and power evaluation (CLSHADE_SPEC, CLSHADE_POW in the specialised kernel). */
+#define CLSHADE_SPEC_NONE 0u
+#define CLSHADE_SPEC_PHONG 1u
+#define CLSHADE_SPEC_BLINN 2u
+#define CLSHADE_POW_ANY 0u     /* repeated squaring when uniform and integer, else exp2/log2 */
+#define CLSHADE_POW_INTEGER 1u /* every shininess is an integer <= 256: never exp2/log2 */
+
+/* x^n lane by lane, for integer exponents n <= 256 that differ between lanes. */
+#define CLSHADE_POWI_LANES(result, x, n)                  \
+  do {                                                    \
+    realv b_ = (x);                                       \
+    (result) = (realv)(REAL)1;                            \
+    for (uint bit_ = 1u; bit_ <= 256u; bit_ <<= 1) {      \
+      (result) = (((n) & bit_) != 0u) ? (result) * b_ : (result); \
+      b_ *= b_;                                           \
+    }                                                     \
+  } while (0)
+
+/* Attenuation forms of a light group: 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN)
+ * with the terms that are zero left out. */
+#define CLSHADE_ATT_GENERAL 0u
+#define CLSHADE_ATT_NONE 1u      /* (1, 0, 0) */
+#define CLSHADE_ATT_CONSTANT 2u  /* (k_c, 0, 0) */
+#define CLSHADE_ATT_LINEAR 3u    /* (k_c, k_l, 0) */
+#define CLSHADE_ATT_QUADRATIC 4u /* (0, 0, k_q) */
+
+/* The specialised kernel (host/lib/features.cpp) also gets
+ *   CLSHADE_SPECIALISED, CLSHADE_SPEC, CLSHADE_POW, and
+ *   CLSHADE_LIGHT_GROUPS(X) = X(count, offset, kind, form, cone) ... for each non-empty group
+ *   of lights, in the order they are packed in the light buffer. */
+
 /* Flags (the `flags` kernel argument); must match host/lib/shader.cpp. */
 #define CLSHADE_FLAG_BLINN 1u
 #define CLSHADE_FLAG_CLAMP 2u
@@ -80,8 +111,13 @@ typedef clshade_frame_f32 frame_t;
 /* Vector shape. */
 #define W CLSHADE_VECTOR_WIDTH
 #define realv CLSHADE_CAT(REAL, W)
+#ifdef CLSHADE_REAL_IS_DOUBLE /* lane masks must match the element size */
+#define uintv CLSHADE_CAT(ulong, W)
+#define intv CLSHADE_CAT(long, W)
+#else
 #define uintv CLSHADE_CAT(uint, W)
 #define intv CLSHADE_CAT(int, W)
+#endif
 #ifdef CLSHADE_HALF_STORAGE
 #define LOAD_F(ptr) CLSHADE_CAT(vload_half, W)(0, (ptr))
 #else

@@ -6,7 +6,13 @@
  *   c = k_e + k_a c_a + sum_i att_i spot_i (k_a a_i + c_i (k_d max(0, n.L_i) + k_s S_i))
  *
  * The material factors do not depend on the light, so the loop accumulates light-weighted
- * colours and the material multiplies once per sample at the end. */
+ * colours and the material multiplies once per sample at the end.
+ *
+ * Specialisation (host/lib/features.cpp): with CLSHADE_SPECIALISED the host sorts the lights
+ * into groups of one kind and attenuation form and passes the group sizes as defines; each
+ * group is a loop whose light kind, attenuation form, cone, specular model and power are
+ * compile-time constants, so everything a scene does not use folds away. Without it the same
+ * function runs with the kind read from each light (the generic kernel). */
 
 /* Gathers one material field for the W samples of this work-item (ids[] holds their indices). */
 #define CLSHADE_GATHER(dst, field)                                      \
@@ -28,6 +34,118 @@
       STORE_OUT(b_[j_], 3 * ((s) + j_) + 2, (out)); \
     }                                               \
   } while (0)
+
+/* What the light loop needs to know about the W samples of this work-item. */
+typedef struct {
+  realv vx, vy, vz;        /* position */
+  realv nx, ny, nz;        /* unit normal, or 0 */
+  realv ex, ey, ez;        /* unit direction to the eye, or 0 */
+  realv n_dot_e, e_dot_e;  /* e.e is 1, or 0 for an eye at the sample */
+  realv shininess;
+  uint int_shininess; /* the shininess when it is the same integer <= 256 in every lane */
+  uintv shininess_u;  /* per lane, when every material's shininess is an integer <= 256 */
+} CLSHADE_FN(sample_t);
+
+typedef struct {
+  realv amb_r, amb_g, amb_b; /* sum att spot a_i */
+  realv dif_r, dif_g, dif_b; /* sum att spot max(0, n.L) c_i */
+  realv spe_r, spe_g, spe_b; /* sum att spot S c_i */
+} CLSHADE_FN(sums_t);
+
+/* Adds one light's terms. kind, form, cone, spec and pow_mode are compile-time constants at
+ * every call of the specialised kernel (CLSHADE_ATT_* and CLSHADE_SPEC_* in shade.cl). */
+static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_ptr,
+                                         const uint kind, const uint form, const int cone,
+                                         const uint spec, const uint pow_mode,
+                                         const CLSHADE_FN(sample_t) * smp,
+                                         CLSHADE_FN(sums_t) * acc) {
+  const light_t light = *light_ptr;
+  realv lx, ly, lz, weight; /* unit direction to the light; att * spot */
+  if (kind == CLSHADE_LIGHT_DIRECTIONAL) {
+    lx = (realv)light.dir_x;
+    ly = (realv)light.dir_y;
+    lz = (realv)light.dir_z;
+    weight = (realv)(REAL)1;
+  } else {
+    const realv wx = light.pos_x - smp->vx, wy = light.pos_y - smp->vy, wz = light.pos_z - smp->vz;
+    const realv dist2 = wx * wx + wy * wy + wz * wz;
+    /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
+     * (without a cone) counts. */
+    const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrtv)(dist2) : (realv)(REAL)0;
+    lx = wx * inv;
+    ly = wy * inv;
+    lz = wz * inv;
+    /* att = 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN) in every form. */
+    if (form == CLSHADE_ATT_NONE) {
+      weight = (realv)(REAL)1;
+    } else if (form == CLSHADE_ATT_CONSTANT) {
+      weight = (realv)((REAL)1 / fmax(light.att_c, (REAL)CLSHADE_ATT_DENOM_MIN));
+    } else if (form == CLSHADE_ATT_QUADRATIC) {
+      /* 1 / (k_q d^2) = inv^2 / k_q: no division per sample. */
+      const REAL max_att = (REAL)1 / (REAL)CLSHADE_ATT_DENOM_MIN;
+      const realv q = inv * inv * ((REAL)1 / light.att_q);
+      weight = (dist2 > (REAL)0) ? fmin(q, max_att) : (realv)max_att;
+    } else {
+      const realv dist = dist2 * inv;
+      const realv denom = (form == CLSHADE_ATT_LINEAR)
+                              ? light.att_c + light.att_l * dist
+                              : light.att_c + light.att_l * dist + light.att_q * dist2;
+      weight = (REAL)1 / fmax(denom, (REAL)CLSHADE_ATT_DENOM_MIN);
+    }
+    if (cone) {
+      /* cos of the angle between the cone axis and the ray from the light to the sample;
+       * capped at 1 so that rounding never lets light through a 0-degree cone. */
+      const realv cs = fmin(-(lx * light.dir_x + ly * light.dir_y + lz * light.dir_z), (REAL)1);
+      const realv base = fmax(cs, (REAL)0);
+      const REAL f = light.spot_exponent;
+      realv inside;
+      if (f <= (REAL)256 && f == floor(f)) {
+        CLSHADE_POWI(inside, base, (uint)f);
+      } else {
+        inside = CLSHADE_FN(pow01)(base, (realv)f);
+      }
+      weight *= (cs > light.cos_cutoff) ? inside : (realv)(REAL)0;
+    }
+  }
+  const realv n_dot_l = smp->nx * lx + smp->ny * ly + smp->nz * lz;
+  const realv lit_weight = (n_dot_l > (REAL)0) ? weight : (realv)(REAL)0;
+  if (light.has_ambient) {
+    acc->amb_r += weight * light.ambient_r;
+    acc->amb_g += weight * light.ambient_g;
+    acc->amb_b += weight * light.ambient_b;
+  }
+  const realv wd = lit_weight * n_dot_l;
+  acc->dif_r += wd * light.color_r;
+  acc->dif_g += wd * light.color_g;
+  acc->dif_b += wd * light.color_b;
+  if (spec != CLSHADE_SPEC_NONE) {
+    const realv l_dot_e = lx * smp->ex + ly * smp->ey + lz * smp->ez;
+    realv x;
+    if (spec == CLSHADE_SPEC_BLINN) {
+      /* n.h with h = (L + e) / |L + e|; |L + e|^2 = L.L + 2 L.e + e.e (L.L and e.e are 1,
+       * or 0 for a light at the sample or an eye at the sample). */
+      const realv l_dot_l = lx * lx + ly * ly + lz * lz;
+      const realv h2 = l_dot_l + (REAL)2 * l_dot_e + smp->e_dot_e;
+      x = (h2 > (REAL)0) ? (n_dot_l + smp->n_dot_e) * CLSHADE_FN(rsqrtv)(h2) : (realv)(REAL)0;
+    } else {
+      /* R.e with R = 2 (n.L) n - L. */
+      x = (REAL)2 * n_dot_l * smp->n_dot_e - l_dot_e;
+    }
+    x = clamp(x, (REAL)0, (REAL)1);
+    realv power;
+    if (smp->int_shininess <= 256u) {
+      CLSHADE_POWI(power, x, smp->int_shininess);
+    } else if (pow_mode == CLSHADE_POW_INTEGER) {
+      CLSHADE_POWI_LANES(power, x, smp->shininess_u);
+    } else {
+      power = CLSHADE_FN(pow01)(x, smp->shininess);
+    }
+    const realv ws = lit_weight * power;
+    acc->spe_r += ws * light.color_r;
+    acc->spe_g += ws * light.color_g;
+    acc->spe_b += ws * light.color_b;
+  }
+}
 
 __kernel void KERNEL_NAME(
     const ulong first, const ulong count, __global const IN_T* restrict px,
@@ -126,84 +244,56 @@ __kernel void KERNEL_NAME(
     CLSHADE_GATHER(shininess, shininess);
   }
 
-  const int blinn = (flags & CLSHADE_FLAG_BLINN) != 0u;
-  const int any_specular = (flags & CLSHADE_FLAG_SPECULAR) != 0u;
-  realv amb_r = 0, amb_g = 0, amb_b = 0; /* sum att spot a_i */
-  realv dif_r = 0, dif_g = 0, dif_b = 0; /* sum att spot max(0, n.L) c_i */
-  realv spe_r = 0, spe_g = 0, spe_b = 0; /* sum att spot S c_i */
+  CLSHADE_FN(sample_t) smp;
+  smp.vx = vx;
+  smp.vy = vy;
+  smp.vz = vz;
+  smp.nx = nx;
+  smp.ny = ny;
+  smp.nz = nz;
+  smp.ex = ex;
+  smp.ey = ey;
+  smp.ez = ez;
+  smp.n_dot_e = n_dot_e;
+  smp.e_dot_e = e_dot_e;
+  smp.shininess = shininess;
+  smp.int_shininess = int_shininess;
+  smp.shininess_u = CLSHADE_CAT(convert_, uintv)(shininess);
+  CLSHADE_FN(sums_t) acc;
+  acc.amb_r = acc.amb_g = acc.amb_b = (realv)(REAL)0;
+  acc.dif_r = acc.dif_g = acc.dif_b = (realv)(REAL)0;
+  acc.spe_r = acc.spe_g = acc.spe_b = (realv)(REAL)0;
 
+#ifdef CLSHADE_SPECIALISED
+  (void)light_count;
+  (void)flags;
+  /* One loop per group of lights, in the order the host packed them (host/lib/features.cpp). */
+#define CLSHADE_GROUP(count, offset, kind, form, cone)                                        \
+  for (uint li = (offset); li < (offset) + (count); ++li)                                      \
+    CLSHADE_FN(add_light)(lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, \
+                          &acc);
+  CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
+#undef CLSHADE_GROUP
+#else
+  /* Generic: the kind and the cone come from each light, the rest from the flags. */
+  const uint spec = (flags & CLSHADE_FLAG_SPECULAR) == 0u  ? CLSHADE_SPEC_NONE
+                    : (flags & CLSHADE_FLAG_BLINN) != 0u ? CLSHADE_SPEC_BLINN
+                                                          : CLSHADE_SPEC_PHONG;
   for (uint li = 0; li < light_count; ++li) {
-    const light_t light = lights[li];
-    realv lx, ly, lz, weight; /* unit direction to the light; att * spot */
-    if (light.type == CLSHADE_LIGHT_DIRECTIONAL) {
-      lx = (realv)light.dir_x;
-      ly = (realv)light.dir_y;
-      lz = (realv)light.dir_z;
-      weight = (realv)(REAL)1;
+    const uint kind = lights[li].type;
+    const int cone = lights[li].has_cone != 0u;
+    if (kind == CLSHADE_LIGHT_DIRECTIONAL) {
+      CLSHADE_FN(add_light)(lights + li, CLSHADE_LIGHT_DIRECTIONAL, CLSHADE_ATT_GENERAL, 0, spec,
+                            CLSHADE_POW_ANY, &smp, &acc);
     } else {
-      const realv wx = light.pos_x - vx, wy = light.pos_y - vy, wz = light.pos_z - vz;
-      const realv dist2 = wx * wx + wy * wy + wz * wz;
-      /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
-       * (without a cone) counts. */
-      const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrtv)(dist2) : (realv)(REAL)0;
-      const realv dist = dist2 * inv;
-      lx = wx * inv;
-      ly = wy * inv;
-      lz = wz * inv;
-      const realv denom = light.att_c + light.att_l * dist + light.att_q * dist2;
-      weight = (REAL)1 / fmax(denom, (REAL)CLSHADE_ATT_DENOM_MIN);
-      if (light.has_cone) {
-        /* cos of the angle between the cone axis and the ray from the light to the sample;
-         * capped at 1 so that rounding never lets light through a 0-degree cone. */
-        const realv cs = fmin(-(lx * light.dir_x + ly * light.dir_y + lz * light.dir_z), (REAL)1);
-        const realv base = fmax(cs, (REAL)0);
-        const REAL f = light.spot_exponent;
-        realv inside;
-        if (f <= (REAL)256 && f == floor(f)) {
-          CLSHADE_POWI(inside, base, (uint)f);
-        } else {
-          inside = CLSHADE_FN(pow01)(base, (realv)f);
-        }
-        weight *= (cs > light.cos_cutoff) ? inside : (realv)(REAL)0;
-      }
-    }
-    const realv n_dot_l = nx * lx + ny * ly + nz * lz;
-    const realv lit_weight = (n_dot_l > (REAL)0) ? weight : (realv)(REAL)0;
-    if (light.has_ambient) {
-      amb_r += weight * light.ambient_r;
-      amb_g += weight * light.ambient_g;
-      amb_b += weight * light.ambient_b;
-    }
-    const realv wd = lit_weight * n_dot_l;
-    dif_r += wd * light.color_r;
-    dif_g += wd * light.color_g;
-    dif_b += wd * light.color_b;
-    if (any_specular) {
-      const realv l_dot_e = lx * ex + ly * ey + lz * ez;
-      realv x;
-      if (blinn) {
-        /* n.h with h = (L + e) / |L + e|; |L + e|^2 = L.L + 2 L.e + e.e (L.L and e.e are 1,
-         * or 0 for a light at the sample or an eye at the sample). */
-        const realv l_dot_l = lx * lx + ly * ly + lz * lz;
-        const realv h2 = l_dot_l + (REAL)2 * l_dot_e + e_dot_e;
-        x = (h2 > (REAL)0) ? (n_dot_l + n_dot_e) * rsqrt(h2) : (realv)(REAL)0;
-      } else {
-        /* R.e with R = 2 (n.L) n - L. */
-        x = (REAL)2 * n_dot_l * n_dot_e - l_dot_e;
-      }
-      x = clamp(x, (REAL)0, (REAL)1);
-      realv power;
-      if (int_shininess <= 256u) {
-        CLSHADE_POWI(power, x, int_shininess);
-      } else {
-        power = CLSHADE_FN(pow01)(x, shininess);
-      }
-      const realv ws = lit_weight * power;
-      spe_r += ws * light.color_r;
-      spe_g += ws * light.color_g;
-      spe_b += ws * light.color_b;
+      CLSHADE_FN(add_light)(lights + li, CLSHADE_LIGHT_POINT, CLSHADE_ATT_GENERAL, cone, spec,
+                            CLSHADE_POW_ANY, &smp, &acc);
     }
   }
+#endif
+  realv amb_r = acc.amb_r, amb_g = acc.amb_g, amb_b = acc.amb_b;
+  realv dif_r = acc.dif_r, dif_g = acc.dif_g, dif_b = acc.dif_b;
+  realv spe_r = acc.spe_r, spe_g = acc.spe_g, spe_b = acc.spe_b;
 
   /* The sums are finite before the material multiplies them: a zero material factor times an
    * overflowed sum would otherwise be NaN. */

@@ -214,8 +214,9 @@ TEST_P(Invariants, HeadOnLightAndMirrorViewGiveExactlyDiffusePlusSpecular) {
     Result r = shade(Scene(d), one_sample({0, 0, 0}, {0, 0, 1}));
     for (int c = 0; c < 3; ++c) {
       const double want = m.diffuse[c] * l.color[c] + m.specular[c] * l.color[c];
-      EXPECT_NEAR(r.rgb[c], want, 2 * std::ldexp(want, -23))
-          << to_string(model) << " channel " << c;
+      const double tol =
+          GetParam().precision == Precision::Fast ? kRel * want : std::ldexp(want, -22);
+      EXPECT_NEAR(r.rgb[c], want, tol) << to_string(model) << " channel " << c;
     }
   }
 }

@@ -14,6 +14,7 @@
 #include "clshade/errors.hpp"
 #include "clshade/opencl_interop.hpp"
 #include "context_impl.hpp"
+#include "features.hpp"
 #include "layout.h"
 #include "program_cache.hpp"
 
@@ -43,11 +44,13 @@ constexpr unsigned kFlagBlinn = 1u, kFlagClamp = 2u, kFlagSpecular = 4u;
 // 90 degrees and exactly 1 at 0.
 double cos_degrees(double degrees) { return std::sin((90.0 - degrees) * M_PI / 180.0); }
 
+// Lights in `order` (SceneFeatures::light_order).
 template <typename LightT, typename Real>
-std::vector<LightT> pack_lights(const Scene& scene) {
+std::vector<LightT> pack_lights(const Scene& scene, const std::vector<std::size_t>& order) {
   std::vector<LightT> out;
   out.reserve(std::max<std::size_t>(1, scene.lights().size()));
-  for (const Light& l : scene.lights()) {
+  for (std::size_t index : order) {
+    const Light& l = scene.lights()[index];
     LightT p{};
     p.pos_x = l.position[0];
     p.pos_y = l.position[1];
@@ -140,7 +143,7 @@ unsigned clamp_width(unsigned w) {
   return 1u;
 }
 
-Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options) {
+Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options, const SceneFeatures& features) {
   if (options.precision == Precision::Reference && !dev.has_fp64) {
     throw DeviceError("precision 'reference' needs double precision (cl_khr_fp64), which " +
                       dev.describe() + " does not support; use 'precise'");
@@ -173,6 +176,7 @@ Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options) {
   if (plan.precision == Precision::Fast) os << " -cl-mad-enable";
   if (options.half_storage) os << " -DCLSHADE_HALF_STORAGE";
   if (options.build_nonce) os << " -DCLSHADE_BUILD_NONCE=" << options.build_nonce;
+  os << features.defines;
   plan.options = os.str();
   // Fixed local sizes: every distinct local size is a separate compile on some drivers.
   const std::size_t max_wg = std::max<std::size_t>(1, dev.max_work_group_size);
@@ -202,8 +206,9 @@ struct SceneArgs {
 };
 
 template <typename LightT, typename MaterialT, typename FrameT, typename Real>
-void upload(Context::Impl& ctx, const Scene& scene, SceneArgs& a) {
-  auto l = pack_lights<LightT, Real>(scene);
+void upload(Context::Impl& ctx, const Scene& scene, const std::vector<std::size_t>& order,
+            SceneArgs& a) {
+  auto l = pack_lights<LightT, Real>(scene, order);
   auto m = pack_materials<MaterialT>(scene);
   a.lights = cl::Buffer(ctx.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,
                         l.size() * sizeof(l[0]), l.data());
@@ -214,12 +219,15 @@ void upload(Context::Impl& ctx, const Scene& scene, SceneArgs& a) {
   std::memcpy(a.frame.data(), &f, sizeof(f));
 }
 
-SceneArgs upload_scene(Context::Impl& ctx, const Scene& scene, bool dbl) {
+SceneArgs upload_scene(Context::Impl& ctx, const Scene& scene, bool dbl,
+                       const SceneFeatures& features) {
   SceneArgs a;
   if (dbl) {
-    upload<clshade_light_f64, clshade_material_f64, clshade_frame_f64, double>(ctx, scene, a);
+    upload<clshade_light_f64, clshade_material_f64, clshade_frame_f64, double>(
+        ctx, scene, features.light_order, a);
   } else {
-    upload<clshade_light_f32, clshade_material_f32, clshade_frame_f32, float>(ctx, scene, a);
+    upload<clshade_light_f32, clshade_material_f32, clshade_frame_f32, float>(
+        ctx, scene, features.light_order, a);
   }
   a.light_count = static_cast<cl_uint>(scene.lights().size());
   a.material_count = static_cast<cl_uint>(scene.materials().size());
@@ -407,9 +415,9 @@ cl_half to_half(float v) {
 }  // namespace
 
 double Shader::prepare(const Scene& scene, const ShadeOptions& options) {
-  (void)scene;  // the program does not depend on the scene yet
   double seconds = 0;
-  const Plan plan = make_plan(context_.impl().info, options);
+  const Plan plan =
+      make_plan(context_.impl().info, options, scene_features(scene, options.specialise));
   get_program(context_.impl(), "shade.cl", plan.options, &seconds);
   return seconds;
 }
@@ -422,7 +430,8 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
   const std::size_t n = samples_in.size();
   Context::Impl& ctx = context_.impl();
   if (n == 0) return ShadeStats{};
-  const Plan plan = make_plan(ctx.info, options);
+  const SceneFeatures features = scene_features(scene_in, options.specialise);
+  const Plan plan = make_plan(ctx.info, options, features);
 
   // Non-finite samples under ShadeAsZero join the mask.
   Samples samples = samples_in;
@@ -452,7 +461,7 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
     const bool dbl = plan.precision == Precision::Reference;
     const bool half = options.half_storage;
     const bool cpu = ctx.info.is_cpu;
-    const SceneArgs scene_args = upload_scene(ctx, scene, dbl);
+    const SceneArgs scene_args = upload_scene(ctx, scene, dbl, features);
     float* user_out[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
     bool wanted[4];
     for (int i = 0; i < 4; ++i) wanted[i] = user_out[i] || (i == 0 && out.rgb_double);
@@ -605,14 +614,16 @@ ShadeStats shade_device(Shader& shader, const Scene& scene, const DeviceSamples&
   if (!out.rgb) throw InputError("shade_device: the rgb output buffer is null");
   if (options.half_storage) throw InputError("shade_device: half storage takes host arrays");
   Context::Impl& ctx = shader.context().impl();
-  const Plan plan = make_plan(ctx.info, options);
+  const SceneFeatures features = scene_features(scene, options.specialise);
+  const Plan plan = make_plan(ctx.info, options, features);
   ShadeStats stats;
   stats.samples = samples.count;
   stats.lights = scene.lights().size();
   stats.vector_width = plan.vector_shape ? plan.width : 1;
   cl::Program& program = get_program(ctx, "shade.cl", plan.options, &stats.build_seconds);
   return cl_call([&] {
-    const SceneArgs scene_args = upload_scene(ctx, scene, plan.precision == Precision::Reference);
+    const SceneArgs scene_args =
+        upload_scene(ctx, scene, plan.precision == Precision::Reference, features);
     RawSamples raw{samples.count, samples.px, samples.py,           samples.pz, samples.nx,
                    samples.ny,    samples.nz, samples.material_u32, nullptr,    samples.mask};
     RawOutputs raw_out{out.rgb, out.ambient, out.diffuse, out.specular};

@@ -54,6 +54,12 @@ struct ShadeOptions {
   std::size_t memory_budget_bytes = 0;
   // Non-zero: a distinct program build that bypasses every cache (for measuring cold builds).
   unsigned build_nonce = 0;
+  // Compile a kernel that contains only what the scene uses (light kinds and counts,
+  // attenuation forms, cones, the specular model, integer shininess); a new feature set costs a
+  // build, new light or material values never do. false: the generic kernel, which branches at
+  // run time and is built once per precision and shape (for scenes whose features change every
+  // frame).
+  bool specialise = true;
   NonFinitePolicy nonfinite = NonFinitePolicy::Reject;
   OriginMode origin_mode = OriginMode::None;
   std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
