@@ -2,10 +2,12 @@
 """Speed against error from clshade-bench --json output.
 
 Usage: python3 bench/plot.py result.json out.png [--x max_rel_err|p999_abs_err]
+                             [--markdown table.md]
 
 One labelled point per clshade mode and peer, log-log: x is the error against the double
 reference, y the sample-lights per second. The roofline bound for float32 samples and the
-throughput targets are drawn as horizontal lines.
+throughput targets are drawn as horizontal lines. --markdown also writes the results and the
+targets as Markdown tables, for docs/PERFORMANCE.md.
 """
 import argparse
 import json
@@ -75,11 +77,64 @@ def place_labels(fig, ax, points):
                     xytext=(6 * 72 / fig.dpi, dy * 72 / fig.dpi), fontsize=7)
 
 
+def fmt(v, spec):
+    return "-" if v is None else format(v, spec)
+
+
+def table(head, rows):
+    return ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)] + [
+        "| " + " | ".join(r) + " |" for r in rows]
+
+
+def markdown(doc):
+    """Throughput, accuracy, speed-ups and targets as Markdown tables."""
+    results = doc["results"]
+    peers = [r["name"] for r in results if r["kind"] == "peer" and r.get("sample_lights_per_s")]
+    speed, accuracy, speedup = [], [], []
+    for r in results:
+        if r.get("error"):
+            speed.append([r["name"], r["error"]] + ["-"] * 6)
+            continue
+        k = r.get("kernel_seconds_median")
+        kernel = "-" if k is None else (
+            f"{k * 1e3:.3g} [{r['kernel_seconds_min'] * 1e3:.3g}, "
+            f"{r['kernel_seconds_max'] * 1e3:.3g}]")
+        e2e = r.get("end_to_end_seconds_median")
+        cold, warm = r.get("build_seconds_cold"), r.get("build_seconds_warm")
+        rate = r.get("sample_lights_per_s")
+        speed.append([r["name"], fmt(rate and rate * 1e-9, ".3f"),
+                      fmt(r.get("gbytes_per_s"), ".2f"), fmt(r.get("gflops_per_s"), ".1f"),
+                      fmt(r.get("percent_of_roofline"), ".1f"), kernel,
+                      fmt(e2e and e2e * 1e3, ".3g"),
+                      "-" if cold is None else f"{cold:.2f} / {fmt(warm, '.2f')}"])
+        if r.get("max_abs_err") is not None:
+            accuracy.append([r["name"], fmt(r["max_abs_err"], ".2e"), fmt(r["max_rel_err"], ".2e"),
+                             fmt(r["p999_abs_err"], ".2e"), fmt(r["max_8bit_diff"], "d"),
+                             fmt(r["nonfinite"], "d"), fmt(r.get("accuracy_samples"), "d")])
+        if rate and r["kind"] != "roofline":
+            s = r.get("speedup_vs") or {}
+            speedup.append([r["name"]] + [fmt(s.get(p), ".2f") + ("x" if p in s else "")
+                                          for p in peers])
+    lines = table(["name", "G sample-lights/s", "GB/s", "GFLOP/s", "% of roofline",
+                   "kernel ms, median [min, max]", "end-to-end ms", "build s, cold / warm"],
+                  speed)
+    lines += [""] + table(["name", "max abs err", "max rel err", "p99.9 abs err",
+                           "max 8-bit diff", "non-finite", "samples compared"], accuracy)
+    lines += [""] + table(["speed-up over"] + peers, speedup)
+    targets = []
+    for t in doc.get("targets", []):
+        met = "not measured" if t["met"] is None else ("yes" if t["met"] else "**no**")
+        targets.append([t["description"], f"{fmt(t['value'], '.3g')} {t['unit']}", met])
+    lines += [""] + table(["target", "measured", "met"], targets)
+    return "\n".join(lines) + "\n"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("json_file")
     ap.add_argument("png_file")
     ap.add_argument("--x", choices=["max_rel_err", "p999_abs_err"], default="max_rel_err")
+    ap.add_argument("--markdown", metavar="FILE", help="also write the tables in Markdown")
     args = ap.parse_args()
 
     try:
@@ -129,6 +184,9 @@ def main():
     fig.text(0.01, 0.005, doc.get("command_line", ""), fontsize=6, color="gray")
     fig.tight_layout()
     fig.savefig(args.png_file)
+    if args.markdown:
+        with open(args.markdown, "w") as f:
+            f.write(markdown(doc))
     return 0
 
 
