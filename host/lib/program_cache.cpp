@@ -1,13 +1,18 @@
 #include "program_cache.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <cstring>
-#include <functional>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "clshade/errors.hpp"
 #include "clshade_kernels.hpp"
+#include "disk_cache.hpp"
 
 namespace clshade {
 
@@ -56,18 +61,133 @@ std::string kernel_source(const std::string& entry) {
   return out;
 }
 
+namespace {
+
+struct EntrySource {
+  std::string text;
+  std::uint64_t hash;
+};
+
+// The embedded sources never change while the process runs: assemble and hash each once, so
+// an in-memory hit costs a map lookup.
+const EntrySource& entry_source(const std::string& entry) {
+  static std::mutex mutex;
+  static std::map<std::string, EntrySource> sources;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = sources.find(entry);
+  if (it == sources.end()) {
+    std::string text = kernel_source(entry);
+    const std::uint64_t hash = disk_cache::fnv1a64(text);
+    it = sources.emplace(entry, EntrySource{std::move(text), hash}).first;
+  }
+  return it->second;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// A program from a cached binary, or nullopt when the driver refuses it (a driver update that
+// kept its version string, say).
+std::optional<cl::Program> program_from_binary(Context::Impl& ctx, const std::string& options,
+                                               const std::vector<unsigned char>& binary,
+                                               std::string* why) {
+  try {
+    std::vector<cl_int> status;
+    cl::Program program(ctx.context, std::vector<cl::Device>{ctx.device},
+                        cl::Program::Binaries{binary}, &status);
+    program.build(std::vector<cl::Device>{ctx.device}, options.c_str());
+    return program;
+  } catch (const cl::Error& e) {
+    *why = std::string("the driver refused the cached binary: ") + e.what() + " (" +
+           opencl_error_name(e.err()) + ")";
+    return std::nullopt;
+  }
+}
+
+// The program's binary for the context's device; false with `error` when the driver has none.
+bool read_binary(Context::Impl& ctx, cl::Program& program, std::vector<unsigned char>& binary,
+                 std::string& error) {
+  try {
+    std::vector<std::size_t> sizes = program.getInfo<CL_PROGRAM_BINARY_SIZES>();
+    cl::Program::Binaries binaries = program.getInfo<CL_PROGRAM_BINARIES>();
+    if (sizes.size() != 1 || binaries.size() != 1 || binaries[0].size() != sizes[0] ||
+        sizes[0] == 0) {
+      error = "the driver returned no program binary for " + ctx.info.device_name;
+      return false;
+    }
+    binary = std::move(binaries[0]);
+    return true;
+  } catch (const cl::Error& e) {
+    error = std::string("cannot read the program binary: ") + e.what() + " (" +
+            opencl_error_name(e.err()) + ")";
+    return false;
+  }
+}
+
+void store_failed(const std::string& error) {
+  disk_cache::count(disk_cache::Event::StoreFailure);
+  disk_cache::warn_once("program cache: " + error +
+                        "; programs are rebuilt in each process (CLSHADE_CACHE_DIR picks another "
+                        "directory, CLSHADE_CACHE_DIR=off turns the cache off)");
+}
+
+// Reading CL_PROGRAM_BINARIES makes PoCL compile generic work-group functions for every
+// kernel, about as long as the build itself: only done once a cache file is open for writing.
+bool store_binary(Context::Impl& ctx, cl::Program& program, const std::string& dir,
+                  const std::string& key) {
+  const auto t0 = std::chrono::steady_clock::now();
+  disk_cache::PendingEntry entry(dir, key);
+  std::string error = entry.error();
+  std::vector<unsigned char> binary;
+  if (entry.ok() && read_binary(ctx, program, binary, error)) {
+    if (entry.commit(binary)) {
+      disk_cache::count(disk_cache::Event::Store, seconds_since(t0));
+      return true;
+    }
+    error = entry.error();
+  }
+  store_failed(error);
+  return false;
+}
+
+bool has_nonce(const std::string& options) {
+  return options.find("-DCLSHADE_BUILD_NONCE") != std::string::npos;
+}
+
+}  // namespace
+
 cl::Program& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
                          double* build_seconds) {
-  const std::string source = kernel_source(entry);
-  const std::string key =
-      options + "\n" + entry + "\n" + std::to_string(std::hash<std::string>{}(source));
+  const EntrySource& source = entry_source(entry);
+  std::string key = disk_cache::key_text(ctx.info, entry, source.hash, options);
   auto it = ctx.programs.find(key);
   if (it != ctx.programs.end()) {
+    disk_cache::count(disk_cache::Event::MemoryHit);
     if (build_seconds) *build_seconds = 0.0;
     return it->second;
   }
-  auto t0 = std::chrono::steady_clock::now();
-  cl::Program program = cl_call([&] { return cl::Program(ctx.context, source); });
+  const auto t0 = std::chrono::steady_clock::now();
+  // A build nonce asks for a real compile, and its one-off key would only litter the directory.
+  const std::string dir = has_nonce(options) ? std::string() : disk_cache::directory();
+  if (!dir.empty()) {
+    std::vector<unsigned char> binary;
+    std::string why;
+    const disk_cache::LoadStatus status = disk_cache::load(dir, key, binary, &why);
+    std::optional<cl::Program> loaded;
+    if (status == disk_cache::LoadStatus::Loaded) {
+      loaded = program_from_binary(ctx, options, binary, &why);
+    }
+    if (loaded) {
+      const double seconds = seconds_since(t0);
+      disk_cache::count(disk_cache::Event::DiskLoad, seconds);
+      if (build_seconds) *build_seconds = seconds;
+      return ctx.programs.emplace(std::move(key), std::move(*loaded)).first->second;
+    }
+    // An invalid entry is rebuilt below and overwritten.
+    if (status != disk_cache::LoadStatus::Missing) disk_cache::count(disk_cache::Event::Rejected);
+  }
+  cl::Program program = cl_call([&] { return cl::Program(ctx.context, source.text); });
   try {
     program.build(std::vector<cl::Device>{ctx.device}, options.c_str());
   } catch (const cl::Error& e) {
@@ -78,10 +198,30 @@ cl::Program& get_program(Context::Impl& ctx, const std::string& entry, const std
     }
     throw OpenCLError("clBuildProgram(" + entry + ")", e.err(), log, options);
   }
-  if (build_seconds) {
-    *build_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  return ctx.programs.emplace(key, std::move(program)).first->second;
+  disk_cache::count(disk_cache::Event::Build, seconds_since(t0));
+  if (!dir.empty() && !disk_cache::stores_deferred()) store_binary(ctx, program, dir, key);
+  if (build_seconds) *build_seconds = seconds_since(t0);
+  return ctx.programs.emplace(std::move(key), std::move(program)).first->second;
 }
+
+namespace disk_cache {
+
+std::size_t store_missing(Context& context) {
+  Context::Impl& ctx = context.impl();
+  const std::string dir = directory();
+  if (dir.empty()) return 0;
+  std::size_t written = 0;
+  for (auto& [key, program] : ctx.programs) {
+    if (has_nonce(key)) continue;
+    std::vector<unsigned char> stored;
+    std::string why;
+    // Checked before reading the binary, which costs a compile on PoCL the first time.
+    if (load(dir, key, stored, &why) == LoadStatus::Loaded) continue;
+    if (store_binary(ctx, program, dir, key)) ++written;
+  }
+  return written;
+}
+
+}  // namespace disk_cache
 
 }  // namespace clshade

@@ -1,0 +1,612 @@
+// The on-disk program cache: entries written after a build load bit-identical programs in a
+// fresh context, and anything wrong with an entry (corruption, truncation, a foreign key, a
+// binary the driver refuses) is detected, rebuilt from source and rewritten, never trusted.
+#include "disk_cache.hpp"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <random>
+#include <thread>
+
+#include "clshade/clshade.hpp"
+#include "program_cache.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+namespace fs = std::filesystem;
+using Bytes = std::vector<unsigned char>;
+
+// Sets an environment variable for one test and puts the old value back.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value) : name_(name) {
+    if (const char* old = std::getenv(name)) old_ = old;
+    if (value)
+      setenv(name, value, 1);
+    else
+      unsetenv(name);
+  }
+  ~ScopedEnv() {
+    if (old_)
+      setenv(name_, old_->c_str(), 1);
+    else
+      unsetenv(name_);
+  }
+
+ private:
+  const char* name_;
+  std::optional<std::string> old_;
+};
+
+// A cache directory of the test's own.
+struct CacheDir {
+  test::TempDir tmp;
+  std::string path = tmp.file("cache");
+  ScopedEnv env{"CLSHADE_CACHE_DIR", path.c_str()};
+};
+
+std::vector<fs::path> entries(const std::string& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec))
+    if (e.path().extension() == ".clprog") out.push_back(e.path());
+  return out;
+}
+
+std::vector<fs::path> all_files(const std::string& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+    if (e.is_regular_file()) out.push_back(e.path());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+Bytes read_bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return Bytes(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+void write_bytes(const fs::path& p, const Bytes& b) {
+  std::ofstream out(p, std::ios::binary | std::ios::trunc);
+  out.write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
+// The header's layout is the file format's contract: key length at byte 12, key at byte 32.
+std::string key_of(const Bytes& file) {
+  if (file.size() < 32) return "";
+  std::uint32_t n = 0;
+  for (int i = 0; i < 4; ++i) n |= static_cast<std::uint32_t>(file[12 + i]) << (8 * i);
+  if (file.size() < 32 + n) return "";
+  return std::string(reinterpret_cast<const char*>(file.data() + 32), n);
+}
+
+std::string replace_line(std::string key, const std::string& field, const std::string& value) {
+  const std::size_t at = key.find("\n" + field + ": ");
+  EXPECT_NE(at, std::string::npos) << field << " missing from the key:\n" << key;
+  if (at == std::string::npos) return key;
+  const std::size_t begin = at + field.size() + 3, end = key.find('\n', begin);
+  return key.replace(begin, end - begin, value);
+}
+
+// What get_program did during one step.
+struct Delta {
+  disk_cache::Counters before = disk_cache::counters();
+  disk_cache::Counters after() const { return disk_cache::counters(); }
+  std::uint64_t builds() const { return after().builds - before.builds; }
+  std::uint64_t loads() const { return after().disk_loads - before.disk_loads; }
+  std::uint64_t stores() const { return after().stores - before.stores; }
+  std::uint64_t store_failures() const { return after().store_failures - before.store_failures; }
+  std::uint64_t rejected() const { return after().rejected - before.rejected; }
+  std::uint64_t memory_hits() const { return after().memory_hits - before.memory_hits; }
+};
+
+struct Shaded {
+  std::vector<float> rgb, ambient, diffuse, specular;
+};
+
+// A fixed scene and samples: the same program every run, so PoCL's own cache keeps rebuilds
+// short. 301 samples run both the vector kernel and the scalar remainder.
+struct Workload {
+  Scene scene;
+  SampleBuffer samples;
+};
+
+Workload make_workload() {
+  std::mt19937 rng(20240611);
+  test::SceneRecipe recipe;
+  recipe.materials = 3;
+  Scene scene = test::random_scene(rng, recipe);
+  return Workload{std::move(scene), test::random_samples(rng, 301, 3)};
+}
+
+const Workload& workload() {
+  static const Workload w = make_workload();
+  return w;
+}
+
+// Shading in a context of its own, as a new process would.
+Shaded shade_fresh(const ShadeOptions& options = {}) {
+  const Workload& w = workload();
+  Context ctx;
+  Shader shader(ctx);
+  const std::size_t n = w.samples.size();
+  Shaded s;
+  for (auto* v : {&s.rgb, &s.ambient, &s.diffuse, &s.specular}) v->assign(3 * n, -1.0f);
+  Outputs out;
+  out.rgb = s.rgb.data();
+  out.ambient = s.ambient.data();
+  out.diffuse = s.diffuse.data();
+  out.specular = s.specular.data();
+  out.size = n;
+  shader.shade(w.scene, w.samples.view(), out, options);
+  return s;
+}
+
+void expect_same_bits(const Shaded& a, const Shaded& b) {
+  const std::vector<float> Shaded::*fields[] = {&Shaded::rgb, &Shaded::ambient, &Shaded::diffuse,
+                                                &Shaded::specular};
+  for (auto f : fields) {
+    const auto &x = a.*f, &y = b.*f;
+    ASSERT_EQ(x.size(), y.size());
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      std::uint32_t bx, by;
+      std::memcpy(&bx, &x[i], 4);
+      std::memcpy(&by, &y[i], 4);
+      ASSERT_EQ(bx, by) << "float " << i << ": " << x[i] << " vs " << y[i];
+    }
+  }
+}
+
+// The output of a build from source with no disk cache, to compare the cached ones against.
+const Shaded& reference_output() {
+  static const Shaded s = [] {
+    ScopedEnv off("CLSHADE_CACHE_DIR", "off");
+    return shade_fresh();
+  }();
+  return s;
+}
+
+TEST(DiskCache, Fnv1aMatchesThePublishedTestVectors) {
+  // File names and checksums must mean the same in every build and on every machine.
+  EXPECT_EQ(disk_cache::fnv1a64(""), 0xcbf29ce484222325ull);
+  EXPECT_EQ(disk_cache::fnv1a64("a"), 0xaf63dc4c8601ec8cull);
+  EXPECT_EQ(disk_cache::fnv1a64("foobar"), 0x85944171f73967e8ull);
+  EXPECT_EQ(disk_cache::hex64(0xaf63dc4c8601ec8cull), "af63dc4c8601ec8c");
+  EXPECT_EQ(disk_cache::hex64(1), "0000000000000001");
+}
+
+TEST(DiskCache, DecodeAcceptsOnlyAWholeEntryForExactlyItsKey) {
+  const std::string key = "clshade program cache 1\ndevice: d\noptions: -DX\n";
+  Bytes binary(1000);
+  for (std::size_t i = 0; i < binary.size(); ++i) binary[i] = static_cast<unsigned char>(i * 7);
+  const Bytes file = disk_cache::encode(key, binary);
+  std::string why;
+  auto ok = disk_cache::decode(file, key, &why);
+  ASSERT_TRUE(ok) << why;
+  EXPECT_EQ(*ok, binary);
+
+  auto rejects = [&](Bytes f, const std::string& k, const std::string& reason) {
+    std::string w;
+    EXPECT_FALSE(disk_cache::decode(f, k, &w)) << reason;
+    EXPECT_FALSE(w.empty()) << reason;
+  };
+  for (std::size_t at : {std::size_t{0}, std::size_t{9}, std::size_t{13}, std::size_t{20},
+                         std::size_t{27}, std::size_t{32}, 32 + key.size(), file.size() - 1}) {
+    Bytes f = file;
+    f[at] ^= 0x01;
+    rejects(f, key, "one bit flipped at byte " + std::to_string(at));
+  }
+  for (std::size_t size : {std::size_t{0}, std::size_t{10}, std::size_t{31}, file.size() - 1}) {
+    rejects(Bytes(file.begin(), file.begin() + static_cast<std::ptrdiff_t>(size)), key,
+            "truncated to " + std::to_string(size));
+  }
+  Bytes longer = file;
+  longer.push_back(0);
+  rejects(longer, key, "one byte appended");
+  rejects(file, key + " ", "a longer key");
+  rejects(file, "clshade program cache 1\ndevice: e\noptions: -DX\n", "another key, same length");
+  Bytes v2 = file;
+  v2[8] = 2;
+  rejects(v2, key, "format version 2");
+  rejects(disk_cache::encode(key, {}), key, "an empty binary");
+}
+
+TEST(DiskCache, DirectoryFollowsTheEnvironment) {
+  ScopedEnv home("HOME", "/home/someone");
+  ScopedEnv xdg("XDG_CACHE_HOME", nullptr);
+  {
+    ScopedEnv dir("CLSHADE_CACHE_DIR", nullptr);
+    EXPECT_EQ(disk_cache::directory(), "/home/someone/.cache/clshade");
+    ScopedEnv x("XDG_CACHE_HOME", "/var/cache/me");
+    EXPECT_EQ(disk_cache::directory(), "/var/cache/me/clshade");
+    // The XDG spec says relative paths are invalid and must be ignored.
+    ScopedEnv rel("XDG_CACHE_HOME", "relative/cache");
+    EXPECT_EQ(disk_cache::directory(), "/home/someone/.cache/clshade");
+  }
+  {
+    ScopedEnv dir("CLSHADE_CACHE_DIR", "/tmp/mine");
+    EXPECT_EQ(disk_cache::directory(), "/tmp/mine");
+  }
+  {
+    ScopedEnv dir("CLSHADE_CACHE_DIR", "");
+    EXPECT_EQ(disk_cache::directory(), "/home/someone/.cache/clshade");
+  }
+  {
+    ScopedEnv dir("CLSHADE_CACHE_DIR", "off");
+    std::string origin;
+    EXPECT_EQ(disk_cache::directory(&origin), "");
+    EXPECT_EQ(origin, "CLSHADE_CACHE_DIR=off");
+  }
+}
+
+TEST(DiskCache, StoredProgramLoadsInAFreshContextAndShadesBitForBit) {
+  const Shaded& reference = reference_output();
+  CacheDir cache;
+  Delta first;
+  Shaded built = shade_fresh();
+  EXPECT_EQ(first.builds(), 1u);
+  EXPECT_EQ(first.loads(), 0u);
+  EXPECT_EQ(first.stores(), 1u);
+  expect_same_bits(built, reference);
+
+  const auto files = entries(cache.path);
+  ASSERT_EQ(files.size(), 1u);
+  EXPECT_EQ(all_files(cache.path).size(), 1u) << "temporary files left behind";
+  const Bytes file = read_bytes(files[0]);
+  const std::string key = key_of(file);
+  // Named by the key's stable hash; the key holds everything the binary depends on.
+  EXPECT_EQ(files[0].filename().string(), disk_cache::hex64(disk_cache::fnv1a64(key)) + ".clprog");
+  const DeviceInfo device = Context().device();
+  EXPECT_NE(key.find("\ndevice: " + device.device_name + "\n"), std::string::npos) << key;
+  EXPECT_NE(key.find("\ndriver: " + device.driver_version + "\n"), std::string::npos) << key;
+  EXPECT_NE(key.find("\nsource fnv1a64: " +
+                     disk_cache::hex64(disk_cache::fnv1a64(kernel_source("shade.cl"))) + "\n"),
+            std::string::npos)
+      << key;
+  EXPECT_NE(key.find("\noptions: -cl-std=CL1.2 "), std::string::npos) << key;
+  std::string why;
+  ASSERT_TRUE(disk_cache::decode(file, key, &why)) << why;
+
+  Delta second;
+  Shaded loaded = shade_fresh();
+  EXPECT_EQ(second.builds(), 0u);
+  EXPECT_EQ(second.loads(), 1u);
+  EXPECT_EQ(second.stores(), 0u);
+  expect_same_bits(loaded, reference);
+  EXPECT_EQ(read_bytes(files[0]), file) << "a load must not rewrite the entry";
+}
+
+TEST(DiskCache, CacheDirectoryIsReadAtEachLookup) {
+  CacheDir a;
+  shade_fresh();
+  EXPECT_EQ(entries(a.path).size(), 1u);
+  test::TempDir other;
+  ScopedEnv b("CLSHADE_CACHE_DIR", other.path().c_str());
+  Delta d;
+  shade_fresh();
+  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(entries(other.path()).size(), 1u);
+}
+
+TEST(DiskCache, MemoryHitsNeedTheSameDriverVersion) {
+  ScopedEnv off("CLSHADE_CACHE_DIR", "off");
+  Context ctx;
+  Shader shader(ctx);
+  shader.prepare(workload().scene);
+  Delta same;
+  EXPECT_EQ(shader.prepare(workload().scene), 0.0);
+  EXPECT_EQ(same.memory_hits(), 1u);
+  // A driver upgrade inside one context cannot happen, but the key must still tell them apart.
+  ctx.impl().info.driver_version += "-other";
+  Delta changed;
+  EXPECT_GT(shader.prepare(workload().scene), 0.0);
+  EXPECT_EQ(changed.memory_hits(), 0u);
+  EXPECT_EQ(changed.builds(), 1u);
+}
+
+TEST(DiskCache, BuildNonceBypassesTheDiskCache) {
+  CacheDir cache;
+  ShadeOptions o;
+  o.build_nonce = 987654321u;
+  Delta d;
+  shade_fresh(o);
+  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.stores(), 0u);
+  EXPECT_FALSE(fs::exists(cache.path));
+}
+
+// Entry files anywhere under `dir` (PoCL may keep its own cache there too, under HOME).
+std::vector<fs::path> entries_under(const std::string& dir) {
+  std::vector<fs::path> out;
+  for (const auto& p : all_files(dir))
+    if (p.filename().string().find(".clprog") != std::string::npos) out.push_back(p);
+  return out;
+}
+
+TEST(DiskCache, OffWritesNothingAndReadsNothing) {
+  const Shaded& reference = reference_output();
+  test::TempDir tmp;
+  // With "off" ignored, the entry would go to (and be read from) $XDG_CACHE_HOME/clshade.
+  ScopedEnv xdg("XDG_CACHE_HOME", tmp.path().c_str());
+  ScopedEnv home("HOME", tmp.path().c_str());
+  {
+    ScopedEnv unset("CLSHADE_CACHE_DIR", nullptr);
+    shade_fresh();
+    ASSERT_EQ(entries(tmp.file("clshade")).size(), 1u) << "the default location is not used";
+  }
+  const auto before = entries_under(tmp.path());
+  const auto stamp = fs::last_write_time(before.at(0));
+  ScopedEnv off("CLSHADE_CACHE_DIR", "off");
+  Delta d;
+  expect_same_bits(shade_fresh(), reference);
+  EXPECT_EQ(d.loads(), 0u);
+  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.stores(), 0u);
+  EXPECT_EQ(entries_under(tmp.path()), before);
+  EXPECT_EQ(fs::last_write_time(before.at(0)), stamp);
+
+  fs::remove_all(tmp.file("clshade"));
+  shade_fresh();
+  EXPECT_TRUE(entries_under(tmp.path()).empty());
+  EXPECT_FALSE(fs::exists(tmp.file("clshade")));
+}
+
+TEST(DiskCache, UnwritableDirectoryDoesNotFailShading) {
+  const Shaded& reference = reference_output();
+  test::TempDir tmp;
+  // A path under a regular file can be created by nobody, root included.
+  std::ofstream(tmp.file("file")) << "x";
+  const std::string dir = tmp.file("file/cache");
+  ScopedEnv env("CLSHADE_CACHE_DIR", dir.c_str());
+  Delta d;
+  Shaded s;
+  ASSERT_NO_THROW(s = shade_fresh());
+  expect_same_bits(s, reference);
+  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.stores(), 0u);
+  EXPECT_EQ(d.store_failures(), 1u);
+  ASSERT_NO_THROW(shade_fresh()) << "nor a second time";
+  EXPECT_TRUE(entries_under(tmp.path()).empty());
+}
+
+TEST(DiskCache, ReadOnlyDirectoryDoesNotFailShading) {
+  if (geteuid() == 0) GTEST_SKIP() << "root writes into read-only directories";
+  const Shaded& reference = reference_output();
+  test::TempDir tmp;
+  const std::string dir = tmp.file("ro");
+  fs::create_directory(dir);
+  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);
+  ScopedEnv env("CLSHADE_CACHE_DIR", dir.c_str());
+  Delta d;
+  ASSERT_NO_THROW(expect_same_bits(shade_fresh(), reference));
+  EXPECT_EQ(d.store_failures(), 1u);
+  EXPECT_TRUE(all_files(dir).empty());
+  fs::permissions(dir, fs::perms::owner_all);
+}
+
+// Ways an entry can be wrong; each must be detected, rebuilt from source and rewritten valid.
+enum class Damage {
+  FlipBinaryBytes,
+  FlipKeyByte,
+  TruncateBinary,
+  TruncateHeader,
+  Empty,
+  Garbage,
+  OtherDriver,
+  OtherDevice,
+  NewerFormat,
+  DriverRefusesBinary,
+};
+
+const char* damage_name(Damage d) {
+  switch (d) {
+    case Damage::FlipBinaryBytes:
+      return "FlipBinaryBytes";
+    case Damage::FlipKeyByte:
+      return "FlipKeyByte";
+    case Damage::TruncateBinary:
+      return "TruncateBinary";
+    case Damage::TruncateHeader:
+      return "TruncateHeader";
+    case Damage::Empty:
+      return "Empty";
+    case Damage::Garbage:
+      return "Garbage";
+    case Damage::OtherDriver:
+      return "OtherDriver";
+    case Damage::OtherDevice:
+      return "OtherDevice";
+    case Damage::NewerFormat:
+      return "NewerFormat";
+    case Damage::DriverRefusesBinary:
+      return "DriverRefusesBinary";
+  }
+  return "?";
+}
+
+Bytes damaged(Damage d, const Bytes& file) {
+  const std::string key = key_of(file);
+  const std::size_t binary_at = 32 + key.size();
+  Bytes f = file;
+  std::mt19937 rng(7);
+  switch (d) {
+    case Damage::FlipBinaryBytes:
+      for (std::size_t at : {binary_at, binary_at + (f.size() - binary_at) / 2, f.size() - 1})
+        f[at] ^= 0xA5;
+      break;
+    case Damage::FlipKeyByte:
+      f[32 + key.find("options") + 2] ^= 0x20;
+      break;
+    case Damage::TruncateBinary:
+      f.resize(binary_at + (f.size() - binary_at) / 3);
+      break;
+    case Damage::TruncateHeader:
+      f.resize(20);
+      break;
+    case Damage::Empty:
+      f.clear();
+      break;
+    case Damage::Garbage:
+      for (auto& b : f) b = static_cast<unsigned char>(rng());
+      break;
+    case Damage::OtherDriver:
+      f = disk_cache::encode(
+          replace_line(key, "driver", "0.0-another-driver"),
+          Bytes(file.begin() + static_cast<std::ptrdiff_t>(binary_at), file.end()));
+      break;
+    case Damage::OtherDevice:
+      f = disk_cache::encode(
+          replace_line(key, "device", "another-device"),
+          Bytes(file.begin() + static_cast<std::ptrdiff_t>(binary_at), file.end()));
+      break;
+    case Damage::NewerFormat:
+      f[8] = static_cast<unsigned char>(disk_cache::kFormatVersion + 1);
+      break;
+    case Damage::DriverRefusesBinary: {
+      // Checksum and key are right; only the driver can tell the binary is nonsense.
+      Bytes junk(4096);
+      for (auto& b : junk) b = static_cast<unsigned char>(rng());
+      f = disk_cache::encode(key, junk);
+      break;
+    }
+  }
+  return f;
+}
+
+class DiskCacheDamage : public ::testing::TestWithParam<Damage> {};
+
+TEST_P(DiskCacheDamage, IsDetectedRebuiltAndRewrittenValid) {
+  const Shaded& reference = reference_output();
+  CacheDir cache;
+  shade_fresh();
+  const auto files = entries(cache.path);
+  ASSERT_EQ(files.size(), 1u);
+  const Bytes good = read_bytes(files[0]);
+  const std::string key = key_of(good);
+  write_bytes(files[0], damaged(GetParam(), good));
+
+  Delta rebuild;
+  Shaded s;
+  ASSERT_NO_THROW(s = shade_fresh());
+  expect_same_bits(s, reference);
+  EXPECT_EQ(rebuild.rejected(), 1u);
+  EXPECT_EQ(rebuild.loads(), 0u);
+  EXPECT_EQ(rebuild.builds(), 1u);
+  EXPECT_EQ(rebuild.stores(), 1u);
+
+  const Bytes rewritten = read_bytes(files[0]);
+  std::string why;
+  auto binary = disk_cache::decode(rewritten, key, &why);
+  ASSERT_TRUE(binary) << "the entry was not rewritten valid: " << why;
+  EXPECT_EQ(entries(cache.path).size(), 1u);
+
+  Delta reload;
+  expect_same_bits(shade_fresh(), reference);
+  EXPECT_EQ(reload.loads(), 1u);
+  EXPECT_EQ(reload.builds(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    DiskCache, DiskCacheDamage,
+    ::testing::Values(Damage::FlipBinaryBytes, Damage::FlipKeyByte, Damage::TruncateBinary,
+                      Damage::TruncateHeader, Damage::Empty, Damage::Garbage, Damage::OtherDriver,
+                      Damage::OtherDevice, Damage::NewerFormat, Damage::DriverRefusesBinary),
+    [](const ::testing::TestParamInfo<Damage>& info) { return damage_name(info.param); });
+
+TEST(DiskCache, RacingStoresNeverShowAReaderAPartialEntry) {
+  test::TempDir tmp;
+  const std::string key = "clshade program cache 1\nrace\n";
+  // Binaries of different lengths: a torn write would show as a size or checksum mismatch.
+  std::vector<Bytes> candidates;
+  for (int i = 0; i < 8; ++i)
+    candidates.emplace_back(20000 + 3331 * i, static_cast<unsigned char>(i));
+  std::atomic<int> writers_left{4};
+  std::atomic<int> failed_stores{0}, invalid_loads{0}, foreign_loads{0}, loaded{0};
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (int i = 0; i < 40; ++i) {
+        std::string why;
+        if (!disk_cache::store(tmp.path(), key, candidates[(t + i) % candidates.size()], &why))
+          ++failed_stores;
+      }
+      --writers_left;
+    });
+  }
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&] {
+      while (writers_left > 0) {
+        Bytes b;
+        std::string why;
+        switch (disk_cache::load(tmp.path(), key, b, &why)) {
+          case disk_cache::LoadStatus::Invalid:
+            ++invalid_loads;
+            break;
+          case disk_cache::LoadStatus::Loaded:
+            ++loaded;
+            if (std::find(candidates.begin(), candidates.end(), b) == candidates.end())
+              ++foreign_loads;
+            break;
+          case disk_cache::LoadStatus::Missing:
+            break;
+        }
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(failed_stores, 0);
+  EXPECT_EQ(invalid_loads, 0);
+  EXPECT_EQ(foreign_loads, 0);
+  EXPECT_GT(loaded, 0);
+  const auto files = all_files(tmp.path());
+  ASSERT_EQ(files.size(), 1u) << "temporary files left behind";
+  EXPECT_TRUE(disk_cache::decode(read_bytes(files[0]), key, nullptr));
+}
+
+TEST(DiskCache, TwoContextsBuildingTheSameProgramAtOnceLeaveAValidEntry) {
+  const Shaded& reference = reference_output();
+  CacheDir cache;
+  std::atomic<int> ready{0};
+  Shaded results[2];
+  std::string errors[2];
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 2; ++t) {
+    threads.emplace_back([&, t] {
+      ++ready;
+      while (ready < 2) std::this_thread::yield();
+      try {
+        results[t] = shade_fresh();
+      } catch (const std::exception& e) {
+        errors[t] = e.what();
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int t = 0; t < 2; ++t) {
+    ASSERT_TRUE(errors[t].empty()) << errors[t];
+    expect_same_bits(results[t], reference);
+  }
+  ASSERT_EQ(all_files(cache.path).size(), 1u) << "temporary files left behind";
+  const auto files = entries(cache.path);
+  ASSERT_EQ(files.size(), 1u);
+  const Bytes file = read_bytes(files[0]);
+  EXPECT_TRUE(disk_cache::decode(file, key_of(file), nullptr));
+  Delta reload;
+  expect_same_bits(shade_fresh(), reference);
+  EXPECT_EQ(reload.loads(), 1u);
+}
+
+}  // namespace
+}  // namespace clshade
