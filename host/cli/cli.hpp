@@ -44,5 +44,6 @@ void check_image_extension(const std::string& path);
 int run_render(const std::vector<std::string>& args);
 int run_shade(const std::vector<std::string>& args);
 int run_devices(const std::vector<std::string>& args);
+int run_warm(const std::vector<std::string>& args);
 
 }  // namespace clshade::cli

@@ -15,6 +15,7 @@ const char* kUsage =
     "  render    render the embedded demo scene to a PNG or EXR image\n"
     "  shade     shade an OpenEXR G-buffer with a JSON scene\n"
     "  devices   list OpenCL platforms and devices\n"
+    "  warm      build a scene's programs into the on-disk program cache ahead of time\n"
     "\n"
     "`clshade <command> --help` describes each command's options.\n"
     "Exit codes: 0 success, 2 bad usage or bad input, 1 runtime failure.\n"
@@ -34,6 +35,7 @@ int main(int argc, char** argv) {
     if (command == "render") return clshade::cli::run_render(args);
     if (command == "shade") return clshade::cli::run_shade(args);
     if (command == "devices") return clshade::cli::run_devices(args);
+    if (command == "warm") return clshade::cli::run_warm(args);
     if (command == "--help" || command == "-h" || command == "help") {
       std::cout << kUsage;
       return 0;
