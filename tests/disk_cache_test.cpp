@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -573,6 +574,22 @@ TEST(DiskCache, RacingStoresNeverShowAReaderAPartialEntry) {
   const auto files = all_files(tmp.path());
   ASSERT_EQ(files.size(), 1u) << "temporary files left behind";
   EXPECT_TRUE(disk_cache::decode(read_bytes(files[0]), key, nullptr));
+}
+
+TEST(DiskCache, AStoreRemovesTemporaryFilesThatNoWriterCanStillOwn) {
+  test::TempDir tmp;
+  // Left by writers killed before their rename: one long ago, one possibly still writing.
+  const std::string old_tmp = tmp.file("0123456789abcdef.clprog.tmp-1-2-3-4");
+  const std::string new_tmp = tmp.file("fedcba9876543210.clprog.tmp-5-6-7-8");
+  const std::string other = tmp.file("notes.txt");
+  for (const auto& p : {old_tmp, new_tmp, other}) std::ofstream(p) << "partial";
+  fs::last_write_time(old_tmp, fs::file_time_type::clock::now() - std::chrono::hours(3));
+  fs::last_write_time(other, fs::file_time_type::clock::now() - std::chrono::hours(3));
+  std::string why;
+  ASSERT_TRUE(disk_cache::store(tmp.path(), "key\n", Bytes(100, 1), &why)) << why;
+  EXPECT_FALSE(fs::exists(old_tmp));
+  EXPECT_TRUE(fs::exists(new_tmp));
+  EXPECT_TRUE(fs::exists(other)) << "only the cache's own temporary files are removed";
 }
 
 TEST(DiskCache, TwoContextsBuildingTheSameProgramAtOnceLeaveAValidEntry) {

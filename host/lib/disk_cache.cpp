@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -52,6 +53,21 @@ bool write_all(int fd, const unsigned char* p, std::size_t n) {
     n -= static_cast<std::size_t>(w);
   }
   return true;
+}
+
+// A writer killed between opening its temporary file and the rename leaves the file behind.
+// A store takes seconds, so one an hour old has no live writer.
+void remove_stale_temporaries(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const auto cutoff = fs::file_time_type::clock::now() - std::chrono::hours(1);
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.find(".clprog.tmp-") == std::string::npos) continue;
+    std::error_code time_ec;
+    const auto written = fs::last_write_time(it->path(), time_ec);
+    if (!time_ec && written < cutoff) fs::remove(it->path(), time_ec);
+  }
 }
 
 struct AtomicCounters {
@@ -227,6 +243,7 @@ PendingEntry::PendingEntry(const std::string& dir, const std::string& key)
     error_ = "cannot create " + dir_ + ": " + ec.message();
     return;
   }
+  remove_stale_temporaries(dir_);
   // Unique per process, thread and attempt, so racing writers never share a temporary file.
   static std::atomic<unsigned> serial{0};
   std::random_device rd;
