@@ -28,7 +28,8 @@ struct Context::Impl {
   cl::CommandQueue queue;
   DeviceInfo info;
   bool profiling = false;  // the queue records event times
-  // Built programs keyed by (options, source hash); see program_cache.cpp.
+  // Programs keyed by the disk cache's key text (device, driver, source hash, options); see
+  // program_cache.cpp.
   std::map<std::string, cl::Program> programs;
 };
 

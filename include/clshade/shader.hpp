@@ -71,7 +71,9 @@ struct ShadeStats {
   double kernel_seconds = 0.0;        // device time of the shading kernels (event profiling)
   double total_seconds = 0.0;         // wall time of shade(), transfers included
   unsigned vector_width = 1;          // samples per work-item that were used
-  double build_seconds = 0.0;         // program build time, 0 when the program was already built
+  // Time to get the program: a build, a load from the on-disk cache (milliseconds), or 0 when
+  // it was already in memory.
+  double build_seconds = 0.0;
   std::size_t nonfinite_samples = 0;  // samples shaded as 0 under NonFinitePolicy::ShadeAsZero
 };
 
