@@ -86,7 +86,7 @@ int run_render(const std::vector<std::string>& argv) {
                                        : std::string("scalar kernel"))
             << "\n"
             << std::fixed << std::setprecision(3) << "build:       " << stats.build_seconds * 1e3
-            << " ms (program compile, once per process)\n"
+            << " ms (program build, or load from the program cache)\n"
             << "kernel time: " << stats.kernel_seconds * 1e3 << " ms\n"
             << "total time:  " << stats.total_seconds * 1e3 << " ms (with transfers and build)\n"
             << std::setprecision(2) << "throughput:  " << n / stats.kernel_seconds / 1e6
