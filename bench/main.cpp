@@ -108,16 +108,27 @@ std::vector<Target> evaluate_targets(const std::vector<Result>& rows, const Opti
     if (!v) return std::nullopt;
     return *v * 1e-9;
   };
+  // The throughput targets are stated for the bench scene's defaults; another light mix or
+  // specular model is a different workload, so there they are not measured.
+  const Options defaults;
+  const bool default_scene =
+      opt.lights.point == defaults.lights.point && opt.lights.spot == defaults.lights.spot &&
+      opt.lights.directional == defaults.lights.directional &&
+      opt.specular_model == defaults.specular_model && opt.shininess == defaults.shininess;
+  auto only_default = [&](std::optional<double> v) {
+    return default_scene ? v : std::optional<double>{};
+  };
+  const std::string scene_note = default_scene ? "" : " (default scene only)";
   std::vector<Target> t;
-  t.push_back(target("precise_throughput", "precise >= 1.5 G sample-lights/s", giga(rate(precise)),
-                     1.5, "G s-l/s"));
+  t.push_back(target("precise_throughput", "precise >= 1.5 G sample-lights/s" + scene_note,
+                     only_default(giga(rate(precise))), 1.5, "G s-l/s"));
   t.push_back(target("precise_vs_scalar_reference",
-                     "precise >= 25x the single-threaded scalar reference",
-                     ratio(rate(precise), rate(scalar)), 25.0, "x"));
-  t.push_back(
-      target("fast_throughput", "fast >= 2.5 G sample-lights/s", giga(rate(fast)), 2.5, "G s-l/s"));
-  t.push_back(
-      target("fast_vs_precise", "fast >= 2x precise", ratio(rate(fast), rate(precise)), 2.0, "x"));
+                     "precise >= 25x the single-threaded scalar reference" + scene_note,
+                     only_default(ratio(rate(precise), rate(scalar))), 25.0, "x"));
+  t.push_back(target("fast_throughput", "fast >= 2.5 G sample-lights/s" + scene_note,
+                     only_default(giga(rate(fast))), 2.5, "G s-l/s"));
+  t.push_back(target("fast_vs_precise", "fast >= 2x precise" + scene_note,
+                     only_default(ratio(rate(fast), rate(precise))), 2.0, "x"));
   // Only one directional light makes the kernel memory-bound enough for this to be the test.
   std::optional<double> bw_share;
   const bool one_directional =

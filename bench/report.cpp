@@ -235,7 +235,7 @@ void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result
     os << "\ntargets:\n";
     for (const Target& t : info.targets) {
       const std::string verdict = !t.met ? "not measured" : *t.met ? "met" : "NOT MET";
-      os << "  " << std::left << std::setw(60) << t.description << std::right << " "
+      os << "  " << std::left << std::setw(74) << t.description << std::right << " "
          << std::setw(10) << fmt_opt("%.3g", t.value) << " " << t.unit << "  " << verdict << "\n";
     }
   }
