@@ -172,20 +172,17 @@ int run(const Options& opt, const std::string& cmdline) {
   const double fps = flops_per_sample(opt.specular_model);
   const double fpsl = flops_per_sample_light(opt.lights, opt.specular_model);
 
-  // Steps: the reference, the roofline, then per measurement its preparation and its runs.
-  const std::size_t measurements = 2 * opt.modes.size() + (opt.peers ? 4 : 0);
+  // Steps: the reference, then per measurement its preparation and its runs.
+  const std::size_t measurements =
+      2 * opt.modes.size() + (opt.peers ? 4 : 0) + (dev.has_fp64 ? 3 : 2);
   const int rounds = opt.warmup + opt.repetitions;
-  Progress progress(1 + roofline_steps(opt.repetitions, opt.warmup) +
-                        measurements * (1 + static_cast<std::size_t>(rounds)),
-                    true);
+  Progress progress(1 + measurements * (1 + static_cast<std::size_t>(rounds)), true);
 
   progress.step("double reference on every sample");
   std::vector<double> reference(3 * n);
   const unsigned ref_threads = std::max(1u, std::thread::hardware_concurrency());
   const double reference_seconds = compute_reference(scene, samples, reference.data(), ref_threads);
   const AccuracyChecker checker(reference.data(), reference.size());
-
-  const Roofline roof = measure_roofline(context, opt.repetitions, opt.warmup, progress);
 
   SharedOutputs outputs;
   Workload w{scene, samples, peer_n, checker, opt.device, outputs};
@@ -234,6 +231,7 @@ int run(const Options& opt, const std::string& cmdline) {
   if (opt.peers) {
     for (auto& m : make_peer_measurements(context, w)) add(std::move(m), "peer", "");
   }
+  for (auto& m : make_roofline_measurements(context)) add(std::move(m), "roofline", "");
 
   for (int round = 0; round < rounds; ++round) {
     const bool timed = round >= opt.warmup;
@@ -277,8 +275,8 @@ int run(const Options& opt, const std::string& cmdline) {
                           "overstates the bandwidth");
     }
   }
-  for (const Result& r : roof.rows) rows.push_back(r);
   progress.finish();
+  const Roofline roof = roofline_from(rows);
 
   for (Result& r : rows)
     if (r.kind != "roofline") derive_rates(r, n, lights, fps, fpsl, roof);

@@ -17,7 +17,6 @@
 #include "clshade/shader.hpp"
 #include "options.hpp"
 #include "report.hpp"
-#include "roofline.hpp"
 #include "timing.hpp"
 
 namespace clshade::bench {
@@ -63,9 +62,5 @@ std::vector<std::unique_ptr<Measurement>> make_peer_measurements(Context& contex
 
 // The scalar reference peer's name, which the targets refer to.
 extern const char* const kScalarReferencePeer;
-
-// Fills the rates and the roofline percentage from the median kernel time.
-void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,
-                  double flops_per_sample_light, const Roofline& roofline);
 
 }  // namespace clshade::bench

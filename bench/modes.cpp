@@ -127,18 +127,4 @@ std::unique_ptr<Measurement> make_clshade_measurement(Context& context, const Wo
 
 std::string picked_shape(const Measurement& m) { return m.result().shape; }
 
-void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,
-                  double flops_per_sample_light, const Roofline& roofline) {
-  if (!r.kernel || r.kernel->median <= 0.0 || lights == 0) return;
-  const double t = r.kernel->median;
-  const double n = static_cast<double>(samples);
-  r.sample_lights_per_s = n * lights / t;
-  r.gbytes_per_s = n * r.bytes_per_sample / t * 1e-9;
-  r.gflops_per_s = n * (flops_per_sample + lights * flops_per_sample_light) / t * 1e-9;
-  const double bound =
-      roofline.bound_sample_lights_per_s(flops_per_sample_light + flops_per_sample / lights,
-                                         r.bytes_per_sample / lights, r.double_math);
-  if (bound > 0.0) r.percent_of_roofline = 100.0 * *r.sample_lights_per_s / bound;
-}
-
 }  // namespace clshade::bench

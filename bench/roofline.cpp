@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <string>
 
-#include "clshade/context.hpp"
 #include "opencl_util.hpp"
 
 namespace clshade::bench {
@@ -13,113 +12,145 @@ namespace {
 constexpr int kChains = 16;
 // Long enough per run that launch overhead and timer resolution vanish.
 constexpr double kTargetSeconds = 0.1;
-// Per array; with source and destination that is twice the L3 a 2-core slice of a server part
-// has, so the copy streams from memory.
+// Per array; with source and destination that is more than the L3 this machine reports, so
+// the copy streams from memory.
 constexpr std::size_t kStreamBytes = std::size_t{256} << 20;
 
-struct FmaKernel {
-  const char* name;
-  const char* kernel;
-  const char* options;
-  int lanes;
-  bool fp64;
+const char* const kFp32Name = "roofline fp32 FMA (float16, 16 chains)";
+const char* const kFp64Name = "roofline fp64 FMA (double8, 16 chains)";
+
+// Roofline rows need no accuracy and no sample count; they carry their own rate.
+class RooflineMeasurement : public Measurement {
+ public:
+  explicit RooflineMeasurement(Context& context) : cl_(cl_handles(context)) {
+    r_.kind = "roofline";
+    r_.precision = "float";
+  }
+  std::string name() const override { return r_.name; }
+  void run(bool timed, bool) override {
+    const double s = cl_checked([&] { return time_once(); });
+    if (timed) times_.push_back(s);
+  }
+  Result result() const override {
+    Result r = r_;
+    if (times_.empty()) return r;
+    r.kernel = Summary::of(times_);
+    if (flops_ > 0) r.gflops_per_s = flops_ / r.kernel->median * 1e-9;
+    if (bytes_ > 0) r.gbytes_per_s = bytes_ / r.kernel->median * 1e-9;
+    return r;
+  }
+
+ protected:
+  virtual double time_once() = 0;
+  double enqueue(cl::Kernel& k, std::size_t global, const cl::NDRange& local) {
+    cl::Event e;
+    cl_.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), local, nullptr, &e);
+    e.wait();
+    return event_seconds(e);
+  }
+
+  ClHandles cl_;
+  Result r_;
+  double flops_ = 0.0, bytes_ = 0.0;  // per run
+
+ private:
+  std::vector<double> times_;
 };
 
 template <typename Real>
-double time_fma(const ClHandles& cl, cl::Kernel& k, cl::Buffer& out, std::size_t global,
-                int iterations) {
-  k.setArg(0, out);
-  k.setArg(1, static_cast<cl_int>(iterations));
-  k.setArg(2, static_cast<Real>(0.999));
-  k.setArg(3, static_cast<Real>(0.001));
-  cl::Event e;
-  cl::CommandQueue queue = cl.queue;
-  queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global), cl::NDRange(8), nullptr, &e);
-  e.wait();
-  return event_seconds(e);
-}
-
-template <typename Real>
-Result measure_fma(const ClHandles& cl, const DeviceInfo& info, const FmaKernel& spec, int reps,
-                   int warmup, Progress& progress) {
-  Result r;
-  r.name = spec.name;
-  r.kind = "roofline";
-  r.precision = spec.fp64 ? "double" : "float";
-  r.double_math = spec.fp64;
-  progress.step(std::string("build ") + spec.kernel);
-  double build = 0.0;
-  cl::Program program = build_program(cl, bench_kernel_source("roofline.cl"), spec.options, &build);
-  cl::Kernel k(program, spec.kernel);
-  // Eight work-items per group and 16 groups per compute unit keep every core busy and
-  // balanced; each work-item already fills the SIMD width with its vector type.
-  const std::size_t global = std::max(1u, info.compute_units) * 16 * 8;
-  cl::Buffer out(cl.context, CL_MEM_WRITE_ONLY, global * spec.lanes * sizeof(Real));
-
-  progress.step(std::string("calibrate ") + spec.kernel);
-  // PoCL compiles the work-group function at the first launch: keep that out of the calibration.
-  time_fma<Real>(cl, k, out, global, 1);
-  int iterations = 256;
-  const double t = time_fma<Real>(cl, k, out, global, iterations);
-  iterations = static_cast<int>(
-      std::clamp(iterations * kTargetSeconds / std::max(t, 1e-6), 64.0, 4194304.0));
-  const double flops = 2.0 * kChains * spec.lanes * static_cast<double>(global) * iterations;
-
-  std::vector<double> times;
-  for (int i = 0; i < warmup + reps; ++i) {
-    progress.step(std::string(spec.kernel) + (i < warmup ? " warm-up" : " run"));
-    const double s = time_fma<Real>(cl, k, out, global, iterations);
-    if (i >= warmup) times.push_back(s);
+class FmaMeasurement : public RooflineMeasurement {
+ public:
+  FmaMeasurement(Context& context, const char* name, const char* kernel, const char* options,
+                 int lanes)
+      : RooflineMeasurement(context), kernel_name_(kernel), options_(options), lanes_(lanes) {
+    r_.name = name;
+    r_.precision = sizeof(Real) == 8 ? "double" : "float";
+    r_.double_math = sizeof(Real) == 8;
+    // Eight work-items per group and 16 groups per compute unit keep every core busy and
+    // balanced; each work-item already fills the SIMD width with its vector type.
+    global_ = std::max(1u, context.device().compute_units) * 16 * 8;
   }
-  r.kernel = Summary::of(times);
-  r.gflops_per_s = flops / r.kernel->median * 1e-9;
-  r.build_seconds_cold = build;
-  r.notes.push_back(std::to_string(global) + " work-items x " + std::to_string(iterations) +
-                    " iterations x " + std::to_string(kChains) + " chains x " +
-                    std::to_string(spec.lanes) + " lanes; 2 flops per FMA lane");
-  return r;
-}
 
-Result measure_stream(const ClHandles& cl, const DeviceInfo& info, int reps, int warmup,
-                      Progress& progress) {
-  Result r;
-  r.kind = "roofline";
-  r.precision = "float";
-  progress.step("build stream_copy_float4");
-  double build = 0.0;
-  cl::Program program =
-      build_program(cl, bench_kernel_source("roofline.cl"), "-cl-std=CL1.2", &build);
-  cl::Kernel k(program, "stream_copy_float4");
-  std::size_t bytes = kStreamBytes;
-  if (info.max_alloc_bytes > 0) bytes = std::min(bytes, info.max_alloc_bytes / 2);
-  bytes -= bytes % 4096;
-  r.name = "roofline stream copy (float4, 2 x " + std::to_string(bytes >> 20) + " MiB)";
-  cl::Buffer in(cl.context, CL_MEM_READ_ONLY, bytes);
-  cl::Buffer out(cl.context, CL_MEM_WRITE_ONLY, bytes);
-  cl::CommandQueue queue = cl.queue;
-  // Touch every page first, so that no timed run pays for page faults.
-  queue.enqueueFillBuffer(in, 1.0f, 0, bytes);
-  queue.enqueueFillBuffer(out, 0.0f, 0, bytes);
-  queue.finish();
-  k.setArg(0, in);
-  k.setArg(1, out);
-  std::vector<double> times;
-  for (int i = 0; i < warmup + reps; ++i) {
-    progress.step(std::string("stream copy") + (i < warmup ? " warm-up" : " run"));
-    cl::Event e;
-    queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(bytes / 16), cl::NullRange, nullptr,
-                               &e);
-    e.wait();
-    if (i >= warmup) times.push_back(event_seconds(e));
+  void prepare() override {
+    cl_checked([&] {
+      double build = 0.0;
+      program_ = build_program(cl_, bench_kernel_source("roofline.cl"), options_, &build);
+      r_.build_seconds_cold = build;
+      kernel_ = cl::Kernel(program_, kernel_name_);
+      out_ = cl::Buffer(cl_.context, CL_MEM_WRITE_ONLY, global_ * lanes_ * sizeof(Real));
+      // PoCL compiles the work-group function at the first launch: keep that out of the
+      // calibration.
+      iterations_ = 1;
+      time_once();
+      iterations_ = 256;
+      const double t = time_once();
+      iterations_ = static_cast<int>(
+          std::clamp(iterations_ * kTargetSeconds / std::max(t, 1e-6), 64.0, 4194304.0));
+    });
+    flops_ = 2.0 * kChains * lanes_ * static_cast<double>(global_) * iterations_;
+    r_.notes.push_back(std::to_string(global_) + " work-items x " + std::to_string(iterations_) +
+                       " iterations x " + std::to_string(kChains) + " chains x " +
+                       std::to_string(lanes_) + " lanes; 2 flops per FMA lane");
   }
-  r.kernel = Summary::of(times);
-  r.gbytes_per_s = 2.0 * static_cast<double>(bytes) / r.kernel->median * 1e-9;
-  r.build_seconds_cold = build;
-  r.notes.push_back(
-      "bytes = 2 x array size per copy (read + write, STREAM's convention; write-allocate "
-      "traffic not counted)");
-  return r;
-}
+
+ private:
+  double time_once() override {
+    kernel_.setArg(0, out_);
+    kernel_.setArg(1, static_cast<cl_int>(iterations_));
+    kernel_.setArg(2, static_cast<Real>(0.999));
+    kernel_.setArg(3, static_cast<Real>(0.001));
+    return enqueue(kernel_, global_, cl::NDRange(8));
+  }
+
+  const char* kernel_name_;
+  const char* options_;
+  int lanes_;
+  std::size_t global_;
+  int iterations_ = 1;
+  cl::Program program_;
+  cl::Kernel kernel_;
+  cl::Buffer out_;
+};
+
+class StreamMeasurement : public RooflineMeasurement {
+ public:
+  explicit StreamMeasurement(Context& context) : RooflineMeasurement(context) {
+    size_ = kStreamBytes;
+    const std::size_t max_alloc = context.device().max_alloc_bytes;
+    if (max_alloc > 0) size_ = std::min(size_, max_alloc / 2);
+    size_ -= size_ % 4096;
+    r_.name = "roofline stream copy (float4, 2 x " + std::to_string(size_ >> 20) + " MiB)";
+    r_.notes.push_back(
+        "bytes = 2 x array size per copy (read + write, STREAM's convention; write-allocate "
+        "traffic not counted)");
+    bytes_ = 2.0 * static_cast<double>(size_);
+  }
+
+  void prepare() override {
+    cl_checked([&] {
+      double build = 0.0;
+      program_ = build_program(cl_, bench_kernel_source("roofline.cl"), "-cl-std=CL1.2", &build);
+      r_.build_seconds_cold = build;
+      kernel_ = cl::Kernel(program_, "stream_copy_float4");
+      in_ = cl::Buffer(cl_.context, CL_MEM_READ_ONLY, size_);
+      out_ = cl::Buffer(cl_.context, CL_MEM_WRITE_ONLY, size_);
+      // Touch every page first, so that no timed run pays for page faults.
+      cl_.queue.enqueueFillBuffer(in_, 1.0f, 0, size_);
+      cl_.queue.enqueueFillBuffer(out_, 0.0f, 0, size_);
+      cl_.queue.finish();
+      kernel_.setArg(0, in_);
+      kernel_.setArg(1, out_);
+    });
+  }
+
+ private:
+  double time_once() override { return enqueue(kernel_, size_ / 16, cl::NullRange); }
+
+  std::size_t size_;
+  cl::Program program_;
+  cl::Kernel kernel_;
+  cl::Buffer in_, out_;
+};
 
 }  // namespace
 
@@ -133,30 +164,41 @@ double Roofline::bound_sample_lights_per_s(double flops_per_sample_light,
   return seconds > 0.0 ? 1.0 / seconds : 0.0;
 }
 
-std::size_t roofline_steps(int repetitions, int warmup) {
-  const std::size_t runs = static_cast<std::size_t>(repetitions + warmup);
-  return 3 * (runs + 1) + 2;  // per kernel a build and its runs, plus two calibrations
+std::vector<std::unique_ptr<Measurement>> make_roofline_measurements(Context& context) {
+  std::vector<std::unique_ptr<Measurement>> out;
+  out.push_back(std::make_unique<FmaMeasurement<cl_float>>(context, kFp32Name, "fma_float16",
+                                                           "-cl-std=CL1.2", 16));
+  if (context.device().has_fp64) {
+    out.push_back(std::make_unique<FmaMeasurement<cl_double>>(context, kFp64Name, "fma_double8",
+                                                              "-cl-std=CL1.2 -DROOFLINE_FP64", 8));
+  }
+  out.push_back(std::make_unique<StreamMeasurement>(context));
+  return out;
 }
 
-Roofline measure_roofline(Context& context, int repetitions, int warmup, Progress& progress) {
+Roofline roofline_from(const std::vector<Result>& rows) {
   Roofline roof;
-  const ClHandles cl = cl_handles(context);
-  const DeviceInfo& info = context.device();
-  cl_checked([&] {
-    const FmaKernel fp32{"roofline fp32 FMA (float16, 16 chains)", "fma_float16", "-cl-std=CL1.2",
-                         16, false};
-    roof.rows.push_back(measure_fma<cl_float>(cl, info, fp32, repetitions, warmup, progress));
-    roof.fp32_flops_per_s = *roof.rows.back().gflops_per_s * 1e9;
-    if (info.has_fp64) {
-      const FmaKernel fp64{"roofline fp64 FMA (double8, 16 chains)", "fma_double8",
-                           "-cl-std=CL1.2 -DROOFLINE_FP64", 8, true};
-      roof.rows.push_back(measure_fma<cl_double>(cl, info, fp64, repetitions, warmup, progress));
-      roof.fp64_flops_per_s = *roof.rows.back().gflops_per_s * 1e9;
-    }
-    roof.rows.push_back(measure_stream(cl, info, repetitions, warmup, progress));
-    roof.stream_bytes_per_s = *roof.rows.back().gbytes_per_s * 1e9;
-  });
+  for (const Result& r : rows) {
+    if (r.kind != "roofline" || !r.error.empty()) continue;
+    if (r.name == kFp32Name && r.gflops_per_s) roof.fp32_flops_per_s = *r.gflops_per_s * 1e9;
+    if (r.name == kFp64Name && r.gflops_per_s) roof.fp64_flops_per_s = *r.gflops_per_s * 1e9;
+    if (r.gbytes_per_s) roof.stream_bytes_per_s = *r.gbytes_per_s * 1e9;
+  }
   return roof;
+}
+
+void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,
+                  double flops_per_sample_light, const Roofline& roofline) {
+  if (!r.kernel || r.kernel->median <= 0.0 || lights == 0) return;
+  const double t = r.kernel->median;
+  const double n = static_cast<double>(samples);
+  r.sample_lights_per_s = n * lights / t;
+  r.gbytes_per_s = n * r.bytes_per_sample / t * 1e-9;
+  r.gflops_per_s = n * (flops_per_sample + lights * flops_per_sample_light) / t * 1e-9;
+  const double bound =
+      roofline.bound_sample_lights_per_s(flops_per_sample_light + flops_per_sample / lights,
+                                         r.bytes_per_sample / lights, r.double_math);
+  if (bound > 0.0) r.percent_of_roofline = 100.0 * *r.sample_lights_per_s / bound;
 }
 
 }  // namespace clshade::bench
