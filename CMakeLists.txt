@@ -24,6 +24,7 @@ set(CLSHADE_KERNEL_SOURCES
   kernels/layout.h
   kernels/math_precise.cl
   kernels/math_fast.cl
+  kernels/half.cl
   kernels/shade_body.cl
   kernels/shade.cl)
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_kernels.hpp ${CLSHADE_KERNEL_SOURCES})

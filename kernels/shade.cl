@@ -93,19 +93,17 @@ typedef clshade_frame_f32 frame_t;
 #define CLSHADE_FN(name) CLSHADE_CAT(CLSHADE_CAT(clshade_, name), CLSHADE_CAT(_w, W))
 #define CLSHADE_AS_INTV(x) CLSHADE_CAT(as_, intv)(x)
 #define CLSHADE_AS_REALV(x) CLSHADE_CAT(as_, realv)(x)
+#define CLSHADE_AS_UINTV(x) CLSHADE_CAT(as_, uintv)(x)
 #define CLSHADE_CONVERT_INTV(x) CLSHADE_CAT(convert_, intv)(x)
 #define CLSHADE_CONVERT_REALV(x) CLSHADE_CAT(convert_, realv)(x)
 /* Storage of positions, normals (IN_T) and outputs (OUT_T). Halves are only ever touched by
  * vload_half / vstore_half, which OpenCL 1.2 provides without cl_khr_fp16. */
 #ifdef CLSHADE_HALF_STORAGE
-#define IN_T half
-#define OUT_T half
-/* Outputs saturate at the largest half instead of overflowing to infinity. */
-#define STORE_OUT(v, i, ptr) vstore_half(fmin((v), 65504.0f), (i), (ptr))
+#define IN_T ushort /* half bit patterns: see half.cl */
+#define OUT_T ushort
 #else
 #define IN_T float
 #define OUT_T REAL
-#define STORE_OUT(v, i, ptr) ((ptr)[i] = (v))
 #endif
 
 /* Vector shape. */
@@ -118,18 +116,27 @@ typedef clshade_frame_f32 frame_t;
 #define uintv CLSHADE_CAT(uint, W)
 #define intv CLSHADE_CAT(int, W)
 #endif
+#define ushortv CLSHADE_CAT(ushort, W)
 #ifdef CLSHADE_HALF_STORAGE
-#define LOAD_F(ptr) CLSHADE_CAT(vload_half, W)(0, (ptr))
+#define LOAD_F(ptr) CLSHADE_FN(half_to_float)(CLSHADE_CAT(vload, W)(0, (ptr)))
+#define TO_OUT(v) CLSHADE_FN(float_to_half)(v)
+#define outv ushortv
 #else
+#define TO_OUT(v) (v)
+#define outv realv
 #define LOAD_F(ptr) CLSHADE_CAT(convert_, realv)(CLSHADE_CAT(vload, W)(0, (ptr)))
 #endif
 #define LOAD_REALV(ptr) CLSHADE_CAT(vload, W)(0, (ptr))
 #define STORE_REALV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
+#define STORE_OUTV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
 #define KERNEL_NAME shade_samples_vector
 #if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
 #include "math_fast.cl"
 #else
 #include "math_precise.cl"
+#endif
+#ifdef CLSHADE_HALF_STORAGE
+#include "half.cl"
 #endif
 #include "shade_body.cl"
 #undef W
@@ -139,6 +146,10 @@ typedef clshade_frame_f32 frame_t;
 #undef LOAD_F
 #undef LOAD_REALV
 #undef STORE_REALV
+#undef STORE_OUTV
+#undef ushortv
+#undef outv
+#undef TO_OUT
 #undef KERNEL_NAME
 
 /* Scalar shape. */
@@ -146,17 +157,26 @@ typedef clshade_frame_f32 frame_t;
 #define realv REAL
 #define uintv uint
 #define intv int
+#define ushortv ushort
 #ifdef CLSHADE_HALF_STORAGE
-#define LOAD_F(ptr) vload_half(0, (ptr))
+#define LOAD_F(ptr) CLSHADE_FN(half_to_float)((ptr)[0])
+#define TO_OUT(v) CLSHADE_FN(float_to_half)(v)
+#define outv ushortv
 #else
 #define LOAD_F(ptr) ((REAL)(ptr)[0])
+#define TO_OUT(v) (v)
+#define outv realv
 #endif
 #define LOAD_REALV(ptr) ((ptr)[0])
 #define STORE_REALV(v, ptr) ((ptr)[0] = (v))
+#define STORE_OUTV(v, ptr) ((ptr)[0] = (v))
 #define KERNEL_NAME shade_samples_scalar
 #if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
 #include "math_fast.cl"
 #else
 #include "math_precise.cl"
+#endif
+#ifdef CLSHADE_HALF_STORAGE
+#include "half.cl"
 #endif
 #include "shade_body.cl"

@@ -21,18 +21,19 @@
     dst = LOAD_REALV(tmp_);                                             \
   } while (0)
 
-/* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1. */
-#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)       \
-  do {                                              \
-    REAL r_[W], g_[W], b_[W];                       \
-    STORE_REALV((vr), r_);                          \
-    STORE_REALV((vg), g_);                          \
-    STORE_REALV((vb), b_);                          \
-    for (int j_ = 0; j_ < W; ++j_) {                \
-      STORE_OUT(r_[j_], 3 * ((s) + j_) + 0, (out)); \
-      STORE_OUT(g_[j_], 3 * ((s) + j_) + 1, (out)); \
-      STORE_OUT(b_[j_], 3 * ((s) + j_) + 2, (out)); \
-    }                                               \
+/* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1, converted
+ * to the storage type first (half storage: whole vectors at a time). */
+#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)          \
+  do {                                                 \
+    OUT_T r_[W], g_[W], b_[W];                         \
+    STORE_OUTV(TO_OUT(vr), r_);                        \
+    STORE_OUTV(TO_OUT(vg), g_);                        \
+    STORE_OUTV(TO_OUT(vb), b_);                        \
+    for (int j_ = 0; j_ < W; ++j_) {                   \
+      (out)[3 * ((s) + j_) + 0] = r_[j_];              \
+      (out)[3 * ((s) + j_) + 1] = g_[j_];              \
+      (out)[3 * ((s) + j_) + 2] = b_[j_];              \
+    }                                                  \
   } while (0)
 
 /* What the light loop needs to know about the W samples of this work-item. */

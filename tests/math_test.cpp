@@ -2,9 +2,12 @@
 // measured over its whole input range against double precision on the host. The functions are
 // the ones compiled into the shading program: the test appends its kernels to that source.
 #include <CL/cl.h>
+#include <CL/cl_half.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <limits>
 #include <vector>
@@ -30,6 +33,16 @@ __kernel void test_rsqrt(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
   vstore16(clshade_rsqrtv_w16(vload16(i, x)), i, y);
 }
+#ifdef CLSHADE_HALF_STORAGE
+__kernel void test_half_to_float(__global const ushort* h, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_half_to_float_w16(vload16(i, h)), i, y);
+}
+__kernel void test_float_to_half(__global const float* x, __global ushort* h) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_float_to_half_w16(vload16(i, x)), i, h);
+}
+#endif
 __kernel void test_pow01(__global const float* x, __global const float* p, __global float* y) {
   const size_t i = get_global_id(0);
   vstore16(clshade_pow01_w16(vload16(i, x), vload16(i, p)), i, y);
@@ -47,11 +60,17 @@ class KernelMath : public testing::TestWithParam<Precision> {
     return ctx;
   }
 
-  // Runs `name` over `x` (and `p` for pow01), 16 lanes per work-item.
+  // Runs `name` over `x` (and `p` for pow01), 16 lanes per work-item; `in_bytes` and
+  // `out_bytes` are the element sizes (2 for half bit patterns).
   std::vector<float> run(const char* name, std::vector<float> x, std::vector<float> p = {}) {
+    return run_raw(name, x, p);
+  }
+
+  template <typename In, typename Out = float>
+  std::vector<Out> run_raw(const char* name, std::vector<In> x, std::vector<float> p = {}) {
     const std::size_t n = x.size();
     const std::size_t padded = (n + 15) / 16 * 16;
-    x.resize(padded, x.empty() ? 1.0f : x.back());
+    x.resize(padded, x.empty() ? In(1) : x.back());
     if (!p.empty()) p.resize(padded, p.back());
     cl_context ctx = opencl_context(context());
     cl_command_queue q = opencl_queue(context());
@@ -62,7 +81,8 @@ class KernelMath : public testing::TestWithParam<Precision> {
     cl_int err;
     cl_program prog = clCreateProgramWithSource(ctx, 1, &text, nullptr, &err);
     std::string opts =
-        "-cl-std=CL1.2 -cl-denorms-are-zero -DCLSHADE_VECTOR_WIDTH=16 -DCLSHADE_PRECISION=" +
+        "-cl-std=CL1.2 -cl-denorms-are-zero -DCLSHADE_HALF_STORAGE -DCLSHADE_VECTOR_WIDTH=16 "
+        "-DCLSHADE_PRECISION=" +
         std::to_string(static_cast<int>(GetParam()));
     err = clBuildProgram(prog, 1, &dev, opts.c_str(), nullptr, nullptr);
     if (err != CL_SUCCESS) {
@@ -74,12 +94,12 @@ class KernelMath : public testing::TestWithParam<Precision> {
     }
     cl_kernel k = clCreateKernel(prog, name, &err);
     EXPECT_EQ(err, CL_SUCCESS) << name;
-    cl_mem bx =
-        clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded * 4, x.data(), &err);
+    cl_mem bx = clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded * sizeof(In),
+                               x.data(), &err);
     cl_mem bp = p.empty() ? nullptr
                           : clCreateBuffer(ctx, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, padded * 4,
                                            p.data(), &err);
-    cl_mem by = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, padded * 4, nullptr, &err);
+    cl_mem by = clCreateBuffer(ctx, CL_MEM_WRITE_ONLY, padded * sizeof(Out), nullptr, &err);
     cl_uint a = 0;
     clSetKernelArg(k, a++, sizeof(cl_mem), &bx);
     if (bp) clSetKernelArg(k, a++, sizeof(cl_mem), &bp);
@@ -87,8 +107,8 @@ class KernelMath : public testing::TestWithParam<Precision> {
     std::size_t global = padded / 16;
     EXPECT_EQ(clEnqueueNDRangeKernel(q, k, 1, nullptr, &global, nullptr, 0, nullptr, nullptr),
               CL_SUCCESS);
-    std::vector<float> y(padded);
-    clEnqueueReadBuffer(q, by, CL_TRUE, 0, padded * 4, y.data(), 0, nullptr, nullptr);
+    std::vector<Out> y(padded);
+    clEnqueueReadBuffer(q, by, CL_TRUE, 0, padded * sizeof(Out), y.data(), 0, nullptr, nullptr);
     clReleaseMemObject(bx);
     if (bp) clReleaseMemObject(bp);
     clReleaseMemObject(by);
@@ -231,6 +251,47 @@ TEST_P(KernelMath, RsqrtRelativeErrorAcrossTheFloatRange) {
   EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
   std::printf("rsqrt (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()), e.max_rel,
               e.at);
+}
+
+TEST_P(KernelMath, HalfToFloatIsExactForEveryHalf) {
+  std::vector<std::uint16_t> h(65536);
+  for (std::size_t i = 0; i < h.size(); ++i) h[i] = static_cast<std::uint16_t>(i);
+  std::vector<float> y = run_raw<std::uint16_t, float>("test_half_to_float", h);
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    const float want = cl_half_to_float(h[i]);
+    if (std::isnan(want)) {
+      ASSERT_TRUE(std::isnan(y[i])) << "half 0x" << std::hex << i;
+      continue;
+    }
+    ASSERT_EQ(y[i], want) << "half 0x" << std::hex << i;
+  }
+}
+
+TEST_P(KernelMath, FloatToHalfRoundsToNearestEvenAndSaturates) {
+  // Every half's neighbourhood: the value, halfway points to both neighbours and just off them,
+  // plus values beyond the half range.
+  std::vector<float> x;
+  for (std::uint32_t i = 0; i < 0x7c00; ++i) {
+    const float v = cl_half_to_float(static_cast<std::uint16_t>(i));
+    const float next = cl_half_to_float(static_cast<std::uint16_t>(i + 1));
+    const float mid = 0.5f * (v + next);
+    for (float c : {v, mid, std::nextafter(mid, 0.0f), std::nextafter(mid, 1e9f)}) {
+      x.push_back(c);
+      x.push_back(-c);
+    }
+  }
+  for (float v :
+       {65504.0f, 65519.0f, 65520.0f, 1e6f, 3e38f, std::numeric_limits<float>::infinity()}) {
+    x.push_back(v);
+    x.push_back(-v);
+  }
+  std::vector<std::uint16_t> h = run_raw<float, std::uint16_t>("test_float_to_half", x);
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    // The host's round-to-nearest-even conversion after the same saturation.
+    const float sat = std::min(std::max(x[i], -65504.0f), 65504.0f);
+    const std::uint16_t want = cl_half_from_float(sat, CL_HALF_RTE);
+    ASSERT_EQ(h[i], want) << "x = " << x[i];
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(FloatModes, KernelMath,

@@ -31,6 +31,9 @@ struct Context::Impl {
   // Programs keyed by the disk cache's key text (device, driver, source hash, options); see
   // program_cache.cpp.
   std::map<std::string, cl::Program> programs;
+  // Device buffers kept between shade() calls, by slot: a fresh buffer's pages are faulted in
+  // by the kernel that first writes them, which on CPU devices cost as much as the shading.
+  std::map<int, cl::Buffer> scratch;
 };
 
 // Fills a DeviceInfo from an OpenCL device.

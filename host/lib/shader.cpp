@@ -486,6 +486,22 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
     const bool direct_out = cpu && !dbl && !half;
     const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
 
+    // With a single chunk (the usual case) device-side buffers are reused across calls.
+    const bool single_chunk = chunk >= n;
+    auto scratch = [&](int slot, std::size_t bytes, cl_mem_flags flags) {
+      if (!single_chunk) return cl::Buffer(ctx.context, flags, bytes);
+      auto it = ctx.scratch.find(slot);
+      if (it == ctx.scratch.end() || it->second.getInfo<CL_MEM_SIZE>() < bytes ||
+          it->second.getInfo<CL_MEM_FLAGS>() != flags) {
+        ctx.scratch[slot] = cl::Buffer(ctx.context, flags, bytes);
+      }
+      return ctx.scratch[slot];
+    };
+    auto staged_input = [&](int slot, void* p, std::size_t bytes) {
+      cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
+      ctx.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
+      return b;
+    };
     auto read_only = [&](void* p, std::size_t bytes, bool host_ptr) {
       return cl::Buffer(ctx.context,
                         CL_MEM_READ_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
@@ -529,7 +545,7 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
         for (int k = 0; k < 3; ++k) {
           const int p = 3 * a + k;
           if (half) {
-            c.in[p] = read_only(c.half_planes[p].data(), m * 2, false);
+            c.in[p] = staged_input(p, c.half_planes[p].data(), m * 2);
           } else if (v.is_planar() && !rebase) {
             c.in[p] = read_only(const_cast<float*>(src[k] + first), m * 4, direct_in);
           } else {
@@ -548,7 +564,7 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
           c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
                                 3 * m * sizeof(float), user_out[i] + 3 * first);
         } else {
-          c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY, 3 * m * out_bytes);
+          c.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
         }
       }
       RawSamples raw{m,         c.in[0](), c.in[1](), c.in[2](), c.in[3](),
