@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "clshade/errors.hpp"
+#include "scene_limits.hpp"
 
 namespace clshade {
 
@@ -105,6 +106,11 @@ void validate_scene(const SceneDesc& desc, const std::string& source) {
   if (desc.materials.empty()) fail(source, "materials", "[] is empty; at least one is required");
   for (std::size_t i = 0; i < desc.materials.size(); ++i) {
     validate_material(desc.materials[i], source, "materials[" + std::to_string(i) + "]");
+  }
+  if (desc.lights.size() > kMaxLights) {
+    fail(source, "lights",
+         std::to_string(desc.lights.size()) + " lights is more than " + std::to_string(kMaxLights) +
+             " (the limit)");
   }
   for (std::size_t i = 0; i < desc.lights.size(); ++i) {
     validate_light(desc.lights[i], source, light_path(i));

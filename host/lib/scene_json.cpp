@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "clshade/errors.hpp"
 #include "clshade/scene.hpp"
+#include "scene_limits.hpp"
 
 namespace clshade {
 
@@ -49,16 +51,66 @@ std::string show(const Json& v) {
   return s.substr(0, cut) + "...";
 }
 
+// Text from the input as it appears in a message: invalid UTF-8 bytes written as \xNN, so that
+// the message itself is valid UTF-8, and at most `max` characters, so that a huge value cannot
+// flood it. `keep_end` keeps the last characters instead of the first.
+std::string clip(const std::string& text, std::size_t max = 60, bool keep_end = false) {
+  std::size_t i = 0;
+  if (keep_end && text.size() > 4 * (max + 1)) {
+    // Only the tail is shown: start at a character boundary near its beginning.
+    i = text.size() - 4 * (max + 1);
+    for (int k = 0; k < 3 && (static_cast<unsigned char>(text[i]) & 0xC0) == 0x80; ++k) ++i;
+  }
+  std::vector<std::string> chars;
+  while (i < text.size()) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    std::size_t len = c < 0x80           ? 1
+                      : (c >> 5) == 0x6  ? 2
+                      : (c >> 4) == 0xE  ? 3
+                      : (c >> 3) == 0x1E ? 4
+                                         : 0;
+    for (std::size_t k = 1; len != 0 && k < len; ++k) {
+      if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) len = 0;
+    }
+    if (len == 0) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      chars.emplace_back(buf);
+      ++i;
+    } else {
+      chars.emplace_back(text, i, len);
+      i += len;
+    }
+    // Enough to know whether anything was cut; a huge value is not walked to its end.
+    if (!keep_end && chars.size() > max) break;
+  }
+  std::string out;
+  if (chars.size() <= max) {
+    for (const std::string& c : chars) out += c;
+  } else if (keep_end) {
+    out = "...";
+    for (std::size_t i = chars.size() - max; i < chars.size(); ++i) out += chars[i];
+  } else {
+    for (std::size_t i = 0; i < max; ++i) out += chars[i];
+    out += "...";
+  }
+  return out;
+}
+
+constexpr char kBom[] = "\xEF\xBB\xBF";
+
 struct LineColumn {
   std::size_t line;
   std::size_t column;
 };
 
-// 1-based line and column of a byte offset; columns count UTF-8 characters, as editors do.
+// 1-based line and column of a byte offset; columns count UTF-8 characters, as editors do, and a
+// byte order mark, which editors do not show, is not counted.
 LineColumn line_column(const std::string& text, std::size_t offset) {
   if (offset > text.size()) offset = text.size();
   LineColumn lc{1, 1};
-  for (std::size_t i = 0; i < offset; ++i) {
+  const std::size_t first = text.compare(0, 3, kBom) == 0 && offset >= 3 ? 3 : 0;
+  for (std::size_t i = first; i < offset; ++i) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     if (c == '\n') {
       ++lc.line;
@@ -76,13 +128,19 @@ std::string located(const std::string& source, const std::string& text, std::siz
 }
 
 // Rejects deep nesting before nlohmann sees the text. Brackets inside strings do not count.
+// Also rejects NUL bytes, which JSON never allows and which nlohmann takes for the end of the
+// input: "{...}\0garbage" would otherwise load.
 void check_nesting(const std::string& text, const std::string& source) {
   int depth = 0;
   bool in_string = false;
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
+    if (c == '\0') {
+      throw InputError(located(source, text, i) + ": malformed JSON: NUL byte");
+    }
     if (in_string) {
       if (c == '\\') {
+        if (i + 1 < text.size() && text[i + 1] == '\0') continue;  // reported as a NUL above
         ++i;
       } else if (c == '"') {
         in_string = false;
@@ -100,39 +158,94 @@ void check_nesting(const std::string& text, const std::string& source) {
   }
 }
 
-// Follows the JSON path during parsing: nlohmann keeps the last of duplicate keys, and a repeated
-// key is almost always a mistake; the path also locates number overflow, which nlohmann reports
-// without a position.
+// Drops nlohmann's "[json.exception.<kind>.<id>] " tag and any "parse error at ...: " prefix,
+// and clips the input it quotes ("last read: '...'", "parsing '...'"), which can be the whole of
+// a 50 MB string.
+std::string nlohmann_reason(const std::string& what) {
+  std::string reason = what;
+  if (!reason.empty() && reason[0] == '[') {
+    const std::size_t close = reason.find("] ");
+    if (close != std::string::npos) reason = reason.substr(close + 2);
+  }
+  if (reason.rfind("parse error", 0) == 0) {
+    const std::size_t colon = reason.find(": ");
+    if (colon != std::string::npos) reason = reason.substr(colon + 2);
+  }
+  for (const char* quote : {"last read: '", "parsing '"}) {
+    const std::size_t open = reason.find(quote);
+    if (open == std::string::npos) continue;
+    const std::size_t begin = open + std::strlen(quote);
+    // The quoted text may itself hold quotes: it ends at the last "'" before "; expected ...".
+    std::size_t close = reason.rfind("'; expected ");
+    if (close == std::string::npos || close < begin) close = reason.rfind('\'');
+    if (close == std::string::npos || close < begin) continue;
+    // Where the parser stopped is at the end of "last read"; a number reads best from its start.
+    const bool keep_end = quote[0] == 'l';
+    reason = reason.substr(0, begin) + clip(reason.substr(begin, close - begin), 40, keep_end) +
+             reason.substr(close);
+    break;
+  }
+  return reason;
+}
+
+// Builds the document as nlohmann's own parser does, following the JSON path as it goes, to
+// report duplicate keys (nlohmann keeps the last of them, and a repeated key is almost always a
+// mistake), number overflow (which nlohmann reports without a position) and syntax errors with
+// line and column, and to stop at too many lights before building them. Not nlohmann's callback
+// parser: it rescans the parent array after every element, so a 100000-light scene took
+// seconds and a million-light one minutes.
 class PathTracker {
  public:
-  explicit PathTracker(const std::string& source) : source_(source) {}
+  PathTracker(const std::string& source, const std::string& text, Json& root)
+      : source_(source), text_(text), dom_(root) {}
 
-  bool operator()(Json::parse_event_t event, const Json& parsed) {
-    switch (event) {
-      case Json::parse_event_t::object_start:
-        frames_.push_back(Frame{true, {}, {}, 0});
-        break;
-      case Json::parse_event_t::array_start:
-        frames_.push_back(Frame{false, {}, {}, 0});
-        break;
-      case Json::parse_event_t::key: {
-        Frame& top = frames_.back();
-        top.key = parsed.get_ref<const std::string&>();
-        if (!top.keys.insert(top.key).second) {
-          throw InputError(source_ + ": " + path() + ": duplicate key");
-        }
-        break;
-      }
-      case Json::parse_event_t::object_end:
-      case Json::parse_event_t::array_end:
-        frames_.pop_back();
-        element_done();
-        break;
-      case Json::parse_event_t::value:
-        element_done();
-        break;
+  bool null() { return scalar() && dom_.null(); }
+  bool boolean(bool v) { return scalar() && dom_.boolean(v); }
+  bool number_integer(Json::number_integer_t v) { return scalar() && dom_.number_integer(v); }
+  bool number_unsigned(Json::number_unsigned_t v) { return scalar() && dom_.number_unsigned(v); }
+  bool number_float(Json::number_float_t v, const Json::string_t& text) {
+    return scalar() && dom_.number_float(v, text);
+  }
+  bool string(Json::string_t& v) { return scalar() && dom_.string(v); }
+  bool binary(Json::binary_t& v) { return scalar() && dom_.binary(v); }
+
+  bool start_object(std::size_t n) {
+    start_element();
+    frames_.push_back(Frame{true, {}, {}, 0});
+    return dom_.start_object(n);
+  }
+  bool key(Json::string_t& key) {
+    Frame& top = frames_.back();
+    top.key = key;
+    if (!top.keys.insert(key).second) {
+      throw InputError(source_ + ": " + path() + ": duplicate key");
     }
-    return true;
+    return dom_.key(key);
+  }
+  bool end_object() {
+    frames_.pop_back();
+    return element_done() && dom_.end_object();
+  }
+  bool start_array(std::size_t n) {
+    start_element();
+    frames_.push_back(Frame{false, {}, {}, 0});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    frames_.pop_back();
+    return element_done() && dom_.end_array();
+  }
+
+  bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& e) {
+    if (e.id == 406) {
+      // Number overflow ("1e400") is the one non-syntax error the parser raises.
+      const std::string p = path();
+      throw InputError(source_ + ": " + (p.empty() ? "" : p + ": ") + nlohmann_reason(e.what()));
+    }
+    // position is 1-based: the last character read.
+    const std::size_t offset = position > 0 ? position - 1 : 0;
+    throw InputError(located(source_, text_, offset) +
+                     ": malformed JSON: " + nlohmann_reason(e.what()));
   }
 
   // The path of the value being parsed; empty at the top level.
@@ -141,7 +254,7 @@ class PathTracker {
     for (const Frame& f : frames_) {
       if (f.object) {
         if (!p.empty()) p += '.';
-        p += f.key;
+        p += clip(f.key);
       } else {
         p += "[" + std::to_string(f.index) + "]";
       }
@@ -157,45 +270,41 @@ class PathTracker {
     std::size_t index;
   };
 
-  void element_done() {
+  // A value in the top-level "lights" array is about to start.
+  bool in_lights() const {
+    return frames_.size() == 2 && frames_[0].object && frames_[0].key == "lights" &&
+           !frames_[1].object;
+  }
+
+  void start_element() {
+    if (in_lights() && frames_[1].index >= kMaxLights) {
+      throw InputError(source_ + ": lights: more than " + std::to_string(kMaxLights) +
+                       " lights (the limit)");
+    }
+  }
+
+  bool scalar() {
+    start_element();
+    return element_done();
+  }
+
+  bool element_done() {
     if (!frames_.empty() && !frames_.back().object) ++frames_.back().index;
+    return true;
   }
 
   const std::string& source_;
+  const std::string& text_;
   std::vector<Frame> frames_;
+  nlohmann::detail::json_sax_dom_parser<Json> dom_;
 };
-
-// Drops nlohmann's "[json.exception.<kind>.<id>] " tag and any "parse error at ...: " prefix.
-std::string nlohmann_reason(const std::string& what) {
-  std::string reason = what;
-  if (!reason.empty() && reason[0] == '[') {
-    const std::size_t close = reason.find("] ");
-    if (close != std::string::npos) reason = reason.substr(close + 2);
-  }
-  if (reason.rfind("parse error", 0) == 0) {
-    const std::size_t colon = reason.find(": ");
-    if (colon != std::string::npos) reason = reason.substr(colon + 2);
-  }
-  return reason;
-}
 
 Json parse(const std::string& text, const std::string& source) {
   check_nesting(text, source);
-  PathTracker tracker(source);
-  try {
-    return Json::parse(text, [&tracker](int, Json::parse_event_t event, Json& parsed) {
-      return tracker(event, parsed);
-    });
-  } catch (const Json::parse_error& e) {
-    // e.byte is 1-based: the last character read.
-    const std::size_t offset = e.byte > 0 ? e.byte - 1 : 0;
-    throw InputError(located(source, text, offset) +
-                     ": malformed JSON: " + nlohmann_reason(e.what()));
-  } catch (const Json::exception& e) {
-    // Number overflow ("1e400") is the one non-syntax error the parser raises.
-    const std::string path = tracker.path();
-    throw InputError(source + ": " + (path.empty() ? "" : path + ": ") + nlohmann_reason(e.what()));
-  }
+  Json root;
+  PathTracker tracker(source, text, root);
+  Json::sax_parse(text, &tracker);
+  return root;
 }
 
 class Decoder {
@@ -255,7 +364,8 @@ class Decoder {
       if (known) continue;
       std::string list;
       for (const char* k : allowed) list += (list.empty() ? "" : ", ") + std::string(k);
-      const std::string where = path.empty() ? item.key() : path + "." + item.key();
+      const std::string key = clip(item.key());
+      const std::string where = path.empty() ? key : path + "." + key;
       fail(where, "unknown key (allowed: " + list + ")");
     }
   }
