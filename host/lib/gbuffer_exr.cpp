@@ -2,6 +2,7 @@
 #include <OpenImageIO/imageio.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -9,9 +10,12 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "clshade/errors.hpp"
 #include "clshade/image_io.hpp"
@@ -20,6 +24,13 @@ namespace clshade {
 namespace {
 
 constexpr std::uint64_t kMaxSamples = std::uint64_t{1} << 31;
+// The header alone sizes every buffer, so a few damaged or hostile bytes could declare gigabytes.
+// Past kAlwaysDecodedBytes, a file must hold at least 1 byte per kMaxCompressionRatio decoded
+// bytes, which keeps memory proportional to the file. OpenEXR's lossless codecs stay under about
+// 1032:1 (zlib's limit) on any data; only lossy DWA on a near-constant image does better, and
+// G-buffers (positions, normals) are not constant.
+constexpr std::uint64_t kAlwaysDecodedBytes = std::uint64_t{16} << 20;
+constexpr std::uint64_t kMaxCompressionRatio = 1024;
 // Planar float xyz positions and normals, a uint32 material and a uint8 mask per sample.
 constexpr std::uint64_t kBytesPerSample = 6 * sizeof(float) + sizeof(std::uint32_t) + 1;
 
@@ -111,6 +122,226 @@ std::string format_value(float v) {
   return s.str();
 }
 
+std::uint64_t saturating_mul(std::uint64_t a, std::uint64_t b) {
+  if (a != 0 && b > std::numeric_limits<std::uint64_t>::max() / a) {
+    return std::numeric_limits<std::uint64_t>::max();
+  }
+  return a * b;
+}
+
+std::uint64_t ceil_div(std::uint64_t a, std::uint64_t b) { return a / b + (a % b != 0 ? 1 : 0); }
+
+// Scanlines per chunk for each OpenEXR compression code; unknown codes get the largest.
+std::uint64_t lines_per_chunk(int compression) {
+  switch (compression) {
+    case 0:  // none
+    case 1:  // RLE
+    case 2:  // ZIPS
+      return 1;
+    case 3:  // ZIP
+    case 5:  // PXR24
+      return 16;
+    case 4:  // PIZ
+    case 6:  // B44
+    case 7:  // B44A
+    case 8:  // DWAA
+      return 32;
+    default:  // DWAB
+      return 256;
+  }
+}
+
+// What OpenEXR sizes its buffers from: one header of a (possibly multi-part) file.
+struct ExrPart {
+  bool has_window = false;
+  std::int64_t width = 0;
+  std::int64_t height = 0;
+  std::uint64_t pixel_bytes = 0;  // all channels, ignoring subsampling (an overestimate)
+  int channels = 0;
+  int compression = 0;
+  bool tiled = false;
+  bool deep = false;
+  std::uint64_t tile_width = 0;
+  std::uint64_t tile_height = 0;
+};
+
+// Little-endian fields of an EXR header, every read checked against the end of the file.
+class ExrHeaderReader {
+ public:
+  ExrHeaderReader(const std::string& path, std::uint64_t size)
+      : path_(path), in_(path, std::ios::binary), size_(size) {
+    if (!in_) fail(std::string("cannot open: ") + std::strerror(errno));
+  }
+
+  std::uint64_t remaining() const { return size_ - pos_; }
+
+  void bytes(void* out, std::uint64_t n) {
+    if (n > remaining() || !in_.read(static_cast<char*>(out), static_cast<std::streamsize>(n))) {
+      fail("the header is truncated");
+    }
+    pos_ += n;
+  }
+  std::uint8_t u8() {
+    std::uint8_t b;
+    bytes(&b, 1);
+    return b;
+  }
+  std::uint32_t u32() {
+    unsigned char b[4];
+    bytes(b, 4);
+    return std::uint32_t{b[0]} | std::uint32_t{b[1]} << 8 | std::uint32_t{b[2]} << 16 |
+           std::uint32_t{b[3]} << 24;
+  }
+  std::int32_t i32() {
+    const std::uint32_t u = u32();
+    std::int32_t v;
+    std::memcpy(&v, &u, sizeof v);
+    return v;
+  }
+  // A NUL-terminated name; OpenEXR's are at most 255 characters.
+  std::string name() {
+    std::string s;
+    for (;;) {
+      const char c = static_cast<char>(u8());
+      if (c == '\0') return s;
+      if (s.size() == 255) fail("the header holds a name longer than 255 characters");
+      s += c;
+    }
+  }
+  void skip(std::uint64_t n) {
+    if (n > remaining()) fail("the header is truncated");
+    in_.seekg(static_cast<std::streamoff>(n), std::ios::cur);
+    pos_ += n;
+  }
+  bool at_nul() {
+    if (remaining() == 0) fail("the header is truncated");
+    if (in_.peek() != 0) return false;
+    skip(1);
+    return true;
+  }
+
+  [[noreturn]] void fail(const std::string& reason) const {
+    throw InputError("cannot read G-buffer '" + path_ + "': " + reason);
+  }
+
+ private:
+  const std::string& path_;
+  std::ifstream in_;
+  std::uint64_t size_;
+  std::uint64_t pos_ = 0;
+};
+
+void read_channel_list(ExrHeaderReader& r, std::uint64_t size, ExrPart& part) {
+  const std::uint64_t end = r.remaining() - size;
+  while (r.remaining() > end) {
+    if (r.name().empty()) break;
+    const std::int32_t type = r.i32();  // 0 uint, 1 half, 2 float
+    r.skip(4 + 4 + 4);                  // pLinear and reserved, x and y sampling
+    part.pixel_bytes += type == 1 ? 2 : 4;
+    ++part.channels;
+  }
+  if (r.remaining() != end) r.fail("the channel list does not match its declared size");
+}
+
+// OpenEXR allocates from the header before it reads any pixel: each attribute's declared size,
+// the chunk offset table, one chunk's decoded pixels. Checking those against the file's size
+// first keeps a few damaged or hostile bytes from asking for gigabytes. Everything else the
+// header says is left to OpenEXR to check.
+void screen_exr_header(const std::string& path) {
+  std::error_code ec;
+  const std::uint64_t file_bytes = std::filesystem::file_size(path, ec);
+  // A pipe has no size either, and OpenEXR could not seek in it to the offset table anyway.
+  if (ec) throw InputError("cannot read G-buffer '" + path + "': cannot open: " + ec.message());
+  ExrHeaderReader r(path, file_bytes);
+  unsigned char magic[4] = {0, 0, 0, 0};
+  if (file_bytes < 8) r.fail("not an OpenEXR file (too short)");
+  r.bytes(magic, 4);
+  if (magic[0] != 0x76 || magic[1] != 0x2f || magic[2] != 0x31 || magic[3] != 0x01) {
+    r.fail("not an OpenEXR file");
+  }
+  const std::uint32_t version = r.u32();
+  const bool single_tiled = (version & 0x200) != 0;
+  const bool single_deep = (version & 0x800) != 0;
+  const bool multipart = (version & 0x1000) != 0;
+
+  std::vector<ExrPart> parts;
+  do {
+    ExrPart part;
+    part.tiled = !multipart && single_tiled;
+    part.deep = !multipart && single_deep;
+    for (;;) {
+      const std::string name = r.name();
+      if (name.empty()) break;
+      const std::string type = r.name();
+      const std::int32_t size = r.i32();
+      if (size < 0 || static_cast<std::uint64_t>(size) > r.remaining()) {
+        std::string shown = name;  // the message must stay printable whatever the file holds
+        for (char& c : shown) c = c >= 0x20 && c < 0x7f ? c : '?';
+        r.fail("header attribute '" + shown + "' declares " + std::to_string(size) +
+               " bytes, but only " + std::to_string(r.remaining()) +
+               " follow it; the file is truncated or its header is damaged");
+      }
+      const std::uint64_t n = static_cast<std::uint64_t>(size);
+      if (name == "dataWindow" && type == "box2i" && n == 16) {
+        const std::int64_t x0 = r.i32(), y0 = r.i32(), x1 = r.i32(), y1 = r.i32();
+        part.has_window = true;
+        part.width = x1 - x0 + 1;
+        part.height = y1 - y0 + 1;
+      } else if (name == "channels" && type == "chlist") {
+        read_channel_list(r, n, part);
+      } else if (name == "compression" && type == "compression" && n == 1) {
+        part.compression = r.u8();
+      } else if (name == "tiles" && type == "tiledesc" && n == 9) {
+        part.tiled = true;
+        part.tile_width = r.u32();
+        part.tile_height = r.u32();
+        r.skip(1);
+      } else if (name == "type" && type == "string" && n <= 64) {
+        std::string value(n, '\0');
+        r.bytes(value.data(), n);
+        part.deep = part.deep || value.find("deep") != std::string::npos;
+        part.tiled = part.tiled || value.find("tile") != std::string::npos;
+      } else {
+        r.skip(n);
+      }
+    }
+    parts.push_back(part);
+  } while (multipart && !r.at_nul());
+
+  const std::uint64_t budget =
+      std::max(kAlwaysDecodedBytes, saturating_mul(file_bytes, kMaxCompressionRatio));
+  std::uint64_t chunks = 0;
+  for (const ExrPart& part : parts) {
+    if (part.deep) r.fail("deep EXR files are not supported");
+    if (!part.has_window || part.width <= 0 || part.height <= 0) continue;  // OpenEXR says why
+    const std::uint64_t w = static_cast<std::uint64_t>(part.width);
+    const std::uint64_t h = static_cast<std::uint64_t>(part.height);
+    const std::string size = std::to_string(w) + "x" + std::to_string(h);
+    if (saturating_mul(w, h) > kMaxSamples) r.fail(size + " is more than 2^31 samples");
+    const std::uint64_t decoded = saturating_mul(w * h, part.pixel_bytes);
+    const bool tiled = part.tiled && part.tile_width > 0 && part.tile_height > 0;
+    const std::uint64_t lines = lines_per_chunk(part.compression);
+    const std::uint64_t chunk =
+        tiled ? saturating_mul(saturating_mul(part.tile_width, part.tile_height), part.pixel_bytes)
+              : saturating_mul(w * lines, part.pixel_bytes);
+    if (decoded > budget || chunk > budget) {
+      r.fail("its header declares " + size + " with " + std::to_string(part.channels) +
+             " channels (" + std::to_string(std::max(decoded, chunk)) +
+             " bytes decoded), more than " + std::to_string(kMaxCompressionRatio) +
+             " times the file's " + std::to_string(file_bytes) +
+             " bytes; the file is truncated or its header is damaged");
+    }
+    chunks += tiled ? saturating_mul(ceil_div(w, part.tile_width), ceil_div(h, part.tile_height))
+                    : ceil_div(h, lines);
+  }
+  // Every chunk has an 8-byte entry in the offset table that follows the headers.
+  if (saturating_mul(chunks, 8) > r.remaining()) {
+    r.fail("its header declares " + std::to_string(chunks) + " chunks, more than the " +
+           std::to_string(r.remaining()) +
+           " bytes after the header can index; the file is truncated or its header is damaged");
+  }
+}
+
 std::string temporary_path_for(const std::string& path) {
   std::random_device rd;
   std::ostringstream name;
@@ -121,13 +352,18 @@ std::string temporary_path_for(const std::string& path) {
 }  // namespace
 
 GBuffer load_gbuffer_exr(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
+  screen_exr_header(path);
+  // Only the OpenEXR reader: ImageInput::open would hand a file that is not OpenEXR to every
+  // other format's reader in turn, each parsing bytes that were never meant for it.
+  auto in = OIIO::ImageInput::create("openexr");
   if (!in) {
     throw InputError("cannot read G-buffer '" + path + "': " + OIIO::geterror());
   }
-  if (std::strcmp(in->format_name(), "openexr") != 0) {
-    throw InputError("cannot read G-buffer '" + path + "': it is a " + in->format_name() +
-                     " file, not OpenEXR");
+  OIIO::ImageSpec opened;
+  if (!in->open(path, opened)) {
+    std::string err = in->geterror();
+    if (err.empty()) err = OIIO::geterror();
+    throw InputError("cannot read G-buffer '" + path + "': " + err);
   }
   const OIIO::ImageSpec spec = in->spec();
   if (spec.deep) {
@@ -165,6 +401,15 @@ GBuffer load_gbuffer_exr(const std::string& path) {
     throw InputError("G-buffer '" + path + "' lacks channel(s) " + missing +
                      " (or Blender's <layer>.Position.X/Y/Z and <layer>.Normal.X/Y/Z); it has: " +
                      channel_list(spec));
+  }
+
+  // Read as float, OpenImageIO scales integer channels into [0, 1].
+  for (const int c : {map.p[0], map.p[1], map.p[2], map.n[0], map.n[1], map.n[2]}) {
+    const OIIO::TypeDesc type = spec.channelformat(c);
+    if (type.basetype != OIIO::TypeDesc::HALF && type.basetype != OIIO::TypeDesc::FLOAT) {
+      throw InputError("G-buffer '" + path + "': channel '" + spec.channelnames[c] + "' holds " +
+                       type.c_str() + " values; positions and normals must be half or float");
+    }
   }
 
   GBuffer g;
