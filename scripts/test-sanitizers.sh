@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Builds clshade, its tools and its tests with AddressSanitizer and UndefinedBehaviorSanitizer,
+# then runs the test suite under them: a memory error, undefined behaviour or a leak in clshade's
+# code fails the test that hit it. Build directory: build-asan/ at the repository root, or
+# $CLSHADE_ASAN_BUILD_DIR. Arguments go to ctest, e.g. ./scripts/test-sanitizers.sh -R SceneJson
+set -euo pipefail
+
+repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+build_dir=${CLSHADE_ASAN_BUILD_DIR:-$repo/build-asan}
+supp=$repo/tests/sanitizers
+
+"$repo/scripts/install-deps.sh"
+
+# Exported before the build too: test discovery runs the instrumented test binary.
+# halt_on_error: the first report ends the process with a failure, also in the tool the CLI
+# tests run. The suppressions cover only the uninstrumented OpenCL driver stack (see the file).
+export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1
+export LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0
+export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp
+if [[ -z ${ASAN_SYMBOLIZER_PATH:-} ]] && command -v llvm-symbolizer-14 >/dev/null 2>&1; then
+  export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer-14)
+fi
+
+cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCLSHADE_SANITIZE=address,undefined
+cmake --build "$build_dir" --parallel "$(nproc)"
+
+# The consumer tests build an outside, uninstrumented project against this instrumented
+# library, which cannot link; the Release suite (scripts/test.sh) runs them.
+ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j "$(nproc)" \
+  -E '^(install_consumer|subdirectory_consumer)$' "$@"
