@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages clshade needs to build, test and plot, skipping those already
-# installed. Prints nothing and needs no root when every package is present.
+# Installs the Debian 12 packages clshade needs to build, test and plot, and to run the sanitizer
+# suite and the fuzzers (clang, its sanitizer and libFuzzer runtimes, llvm-symbolizer for
+# readable reports), skipping those already installed. Prints nothing and needs no root when
+# every package is present.
 set -euo pipefail
 
 packages=(
@@ -9,6 +11,7 @@ packages=(
   libglm-dev libopenimageio-dev openimageio-tools nlohmann-json3-dev
   libgtest-dev googletest
   python3 python3-matplotlib
+  clang libclang-rt-14-dev llvm-14
 )
 
 die() { echo "install-deps.sh: $*" >&2; exit 1; }
