@@ -61,6 +61,11 @@ target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE OpenImageIO::OpenIma
 target_compile_options(clshade PRIVATE -Wall -Wextra)
 set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# Before any add_subdirectory that registers tests (bench/ has a smoke test).
+if(CLSHADE_BUILD_TESTS)
+  enable_testing()
+endif()
+
 if(CLSHADE_BUILD_TOOLS)
   add_executable(clshade-cli host/cli/main.cpp host/cli/args.cpp host/cli/render.cpp host/cli/shade.cpp
     host/cli/devices.cpp host/cli/warm.cpp)
@@ -88,7 +93,6 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake ${CMAKE_CURRENT_BI
   DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
 
 if(CLSHADE_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
 endif()
 if(CLSHADE_FUZZ)
