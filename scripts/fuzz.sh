@@ -17,6 +17,7 @@ die() { echo "fuzz.sh: $*" >&2; exit 1; }
 cxx=$(command -v clang++ || command -v clang++-14 || true)
 [[ -n $cxx ]] || die "clang++ not found (Debian package clang)"
 
+# The fuzzers need only the library: no tests, no tools.
 cmake -S "$repo" -B "$build_dir" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DCLSHADE_FUZZ=ON -DCLSHADE_BUILD_TESTS=OFF -DCLSHADE_BUILD_TOOLS=OFF
 cmake --build "$build_dir" --parallel "$(nproc)" --target scene_json_fuzzer gbuffer_exr_fuzzer

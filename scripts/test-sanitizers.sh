@@ -21,8 +21,10 @@ if [[ -z ${ASAN_SYMBOLIZER_PATH:-} ]] && command -v llvm-symbolizer-14 >/dev/nul
   export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer-14)
 fi
 
+# -O1: most of the build's time goes to optimising the tests, and ASan reports read better; the
+# kernels run in the uninstrumented driver either way.
 cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCLSHADE_SANITIZE=address,undefined
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined
 cmake --build "$build_dir" --parallel "$(nproc)"
 
 # The consumer tests build an outside, uninstrumented project against this instrumented
