@@ -40,20 +40,32 @@ std::string load_error(const std::string& text) {
          << "a " << message.size() << "-byte message starting \"" << message.substr(0, 200) << "\"";
 }
 
-// Every byte sequence a valid UTF-8 decoder accepts; messages must be printable as UTF-8 even
-// when the input is not.
+// Well-formed UTF-8 (RFC 3629: no overlong forms, no surrogates, nothing above U+10FFFF);
+// messages must be printable as UTF-8 even when the input is not.
 bool valid_utf8(const std::string& s) {
   for (std::size_t i = 0; i < s.size();) {
     const unsigned char c = static_cast<unsigned char>(s[i]);
-    const std::size_t len = c < 0x80           ? 1
-                            : (c >> 5) == 0x6  ? 2
-                            : (c >> 4) == 0xE  ? 3
-                            : (c >> 3) == 0x1E ? 4
-                                               : 0;
-    if (len == 0 || i + len > s.size()) return false;
-    for (std::size_t k = 1; k < len; ++k) {
-      if ((static_cast<unsigned char>(s[i + k]) & 0xC0) != 0x80) return false;
+    std::uint32_t cp = 0;
+    std::size_t len = 0;
+    if (c < 0x80) {
+      cp = c, len = 1;
+    } else if ((c >> 5) == 0x6) {
+      cp = c & 0x1F, len = 2;
+    } else if ((c >> 4) == 0xE) {
+      cp = c & 0x0F, len = 3;
+    } else if ((c >> 3) == 0x1E) {
+      cp = c & 0x07, len = 4;
+    } else {
+      return false;
     }
+    if (i + len > s.size()) return false;
+    for (std::size_t k = 1; k < len; ++k) {
+      const unsigned char b = static_cast<unsigned char>(s[i + k]);
+      if ((b & 0xC0) != 0x80) return false;
+      cp = cp << 6 | (b & 0x3F);
+    }
+    const std::uint32_t min[] = {0, 0, 0x80, 0x800, 0x10000};
+    if (cp < min[len] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
     i += len;
   }
   return true;
@@ -132,6 +144,15 @@ TEST(SceneJsonHostileSize, FiftyMegabyteUnterminatedStringGivesAShortMessage) {
   const std::string message = load_error(R"({"eye": ")" + std::string(50u << 20, 'x'));
   EXPECT_TRUE(Contains(message, "missing closing quote")) << message;
   EXPECT_TRUE(Contains(message, "last read: '...xxxx"));
+  EXPECT_TRUE(Short(message));
+}
+
+TEST(SceneJsonHostileSize, ClippedTailOfFourByteCharactersIsMarkedAndValidUtf8) {
+  std::string emoji;
+  for (int i = 0; i < 1000; ++i) emoji += "\xF0\x9F\x98\x80";
+  const std::string message = load_error(R"({"eye": ")" + emoji);
+  EXPECT_TRUE(Contains(message, "last read: '...\xF0\x9F\x98\x80"));
+  EXPECT_TRUE(valid_utf8(message)) << message;
   EXPECT_TRUE(Short(message));
 }
 

@@ -54,27 +54,52 @@ std::string show(const Json& v) {
 // Text from the input as it appears in a message: invalid UTF-8 bytes written as \xNN, so that
 // the message itself is valid UTF-8, and at most `max` characters, so that a huge value cannot
 // flood it. `keep_end` keeps the last characters instead of the first.
+// Length of the well-formed UTF-8 sequence at text[i] (RFC 3629: no overlong forms, no
+// surrogates, nothing above U+10FFFF), or 0.
+std::size_t utf8_length(const std::string& text, std::size_t i) {
+  const auto at = [&](std::size_t k) { return static_cast<unsigned char>(text[i + k]); };
+  const unsigned char c = at(0);
+  std::size_t len = 0;
+  unsigned char lo = 0x80, hi = 0xBF;  // the range of the second byte
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF) {
+    len = 2;
+  } else if (c >= 0xE0 && c <= 0xEF) {
+    len = 3;
+    if (c == 0xE0) lo = 0xA0;
+    if (c == 0xED) hi = 0x9F;
+  } else if (c >= 0xF0 && c <= 0xF4) {
+    len = 4;
+    if (c == 0xF0) lo = 0x90;
+    if (c == 0xF4) hi = 0x8F;
+  } else {
+    return 0;
+  }
+  if (i + len > text.size() || at(1) < lo || at(1) > hi) return 0;
+  for (std::size_t k = 2; k < len; ++k) {
+    if ((at(k) & 0xC0) != 0x80) return 0;
+  }
+  return len;
+}
+
+// Text from the input as it appears in a message: bytes that are not well-formed UTF-8 written
+// as \xNN, so that the message itself is valid UTF-8, and at most `max` characters, so that a
+// huge value cannot flood it. `keep_end` keeps the last characters instead of the first.
 std::string clip(const std::string& text, std::size_t max = 60, bool keep_end = false) {
   std::size_t i = 0;
+  bool cut = false;
   if (keep_end && text.size() > 4 * (max + 1)) {
     // Only the tail is shown: start at a character boundary near its beginning.
     i = text.size() - 4 * (max + 1);
     for (int k = 0; k < 3 && (static_cast<unsigned char>(text[i]) & 0xC0) == 0x80; ++k) ++i;
+    cut = true;
   }
   std::vector<std::string> chars;
   while (i < text.size()) {
-    const unsigned char c = static_cast<unsigned char>(text[i]);
-    std::size_t len = c < 0x80           ? 1
-                      : (c >> 5) == 0x6  ? 2
-                      : (c >> 4) == 0xE  ? 3
-                      : (c >> 3) == 0x1E ? 4
-                                         : 0;
-    for (std::size_t k = 1; len != 0 && k < len; ++k) {
-      if (i + k >= text.size() || (static_cast<unsigned char>(text[i + k]) & 0xC0) != 0x80) len = 0;
-    }
+    const std::size_t len = utf8_length(text, i);
     if (len == 0) {
       char buf[8];
-      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      std::snprintf(buf, sizeof buf, "\\x%02X", static_cast<unsigned char>(text[i]));
       chars.emplace_back(buf);
       ++i;
     } else {
@@ -85,14 +110,13 @@ std::string clip(const std::string& text, std::size_t max = 60, bool keep_end = 
     if (!keep_end && chars.size() > max) break;
   }
   std::string out;
-  if (chars.size() <= max) {
-    for (const std::string& c : chars) out += c;
-  } else if (keep_end) {
-    out = "...";
-    for (std::size_t i = chars.size() - max; i < chars.size(); ++i) out += chars[i];
+  if (keep_end) {
+    const std::size_t first = chars.size() > max ? chars.size() - max : 0;
+    if (cut || first > 0) out = "...";
+    for (std::size_t k = first; k < chars.size(); ++k) out += chars[k];
   } else {
-    for (std::size_t i = 0; i < max; ++i) out += chars[i];
-    out += "...";
+    for (std::size_t k = 0; k < chars.size() && k < max; ++k) out += chars[k];
+    if (chars.size() > max) out += "...";
   }
   return out;
 }
