@@ -58,7 +58,11 @@ for name in scene_json_fuzzer gbuffer_exr_fuzzer; do
     failed=1
     echo "fuzz.sh: $name failed (exit status $status); its log ends:" >&2
     tail -n 60 "$work/log" >&2
-    [[ -z $artifacts ]] || echo "fuzz.sh: the input that triggered it: $artifacts" >&2
+    for a in $artifacts; do
+      # In base64 too: CI's build directory does not outlive the run.
+      echo "fuzz.sh: the input that triggered it: $a; in base64:" >&2
+      head -c 16384 "$a" | base64 >&2
+    done
   else
     echo "fuzz.sh: $name: $(grep -Eo 'Done [0-9]+ runs in [0-9]+ second' "$work/log" | tail -n 1)s, no findings"
   fi
