@@ -1119,6 +1119,23 @@ TEST_P(Extremes, LargeWorldCoordinatesNeedAnOrigin) {
   std::printf("  world floats without an origin: worst error %.3g (%.3g of the bound)\n", worst_abs,
               worst);
   EXPECT_GT(worst, 1.0) << "rounding world positions to float should cost more than the bound";
+  // Where that error comes from: against the geometry the float positions describe, the same
+  // run is measured (not asserted: here the light and eye are within a factor 2 of the samples'
+  // coordinates, so float subtraction happens to be exact, which nothing guarantees in general).
+  const Expected own = reference(relative, world_relative);
+  double worst_own = 0;
+  for (const Shaded& r : none)
+    for (std::size_t i = 0; i < r.size(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t k = i % r.cases;
+        const double w = own.term[kRgb][3 * k + c];
+        worst_own = std::max(
+            worst_own, std::abs(r.get(kRgb, i, c) - w) / bound(w, own.magnitude[3 * k + c], p));
+      }
+  std::printf(
+      "  world floats without an origin, against the float positions' own geometry: "
+      "worst error %.3g of the bound\n",
+      worst_own);
 }
 
 // --- Non-finite inputs ------------------------------------------------------------------------
