@@ -15,6 +15,8 @@ add_executable(clshade-bench
   report.cpp
   roofline.cpp
   modes.cpp
+  machine.cpp
+  specialisation.cpp
   opencl_util.cpp
   peers/host_scene.cpp
   peers/scalar.cpp
@@ -36,8 +38,8 @@ set_source_files_properties(peers/openmp.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-march=native;-mprefer-vector-width=512;-ffast-math")
 install(TARGETS clshade-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# Smoke test: a tiny run must print a JSON document with the contract's keys and a finite
-# precise error. No timing is asserted: the machine is shared.
+# Smoke tests: a tiny run of each mode must print a JSON document with the contract's keys and
+# finite errors. No timing is asserted: the machine is shared.
 if(CLSHADE_BUILD_TESTS)
   # The top level enables testing only after add_subdirectory(bench); without this the test
   # below would be dropped.
@@ -46,4 +48,10 @@ if(CLSHADE_BUILD_TESTS)
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke.json -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.cmake)
   set_tests_properties(clshade_bench_smoke PROPERTIES TIMEOUT 600)
+  add_test(NAME clshade_bench_specialisation_smoke
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/specialisation_smoke.json
+      -DUSER_CACHE=${CMAKE_CURRENT_BINARY_DIR}/specialisation_smoke_user_cache
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/specialisation_smoke_test.cmake)
+  set_tests_properties(clshade_bench_specialisation_smoke PROPERTIES TIMEOUT 600)
 endif()

@@ -79,6 +79,10 @@ Options parse_options(const std::vector<std::string>& args) {
       o.peers = false;
       continue;
     }
+    if (a == "--specialisation") {
+      o.specialisation = true;
+      continue;
+    }
     if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
@@ -97,6 +101,16 @@ Options parse_options(const std::vector<std::string>& args) {
     values[name] = value;
   }
   if (o.json && o.csv) throw UsageError("--json and --csv are exclusive");
+  if (o.specialisation) {
+    for (const char* scene_option : {"lights", "shininess", "specular-model"}) {
+      if (values.count(scene_option))
+        throw UsageError(std::string("--") + scene_option +
+                         " does not combine with --specialisation, whose families fix their "
+                         "own scenes");
+    }
+    if (!values.count("samples")) o.samples = kSpecialisationSamples;
+    if (!values.count("precision")) o.modes = parse_modes("precise");
+  }
 
   if (values.count("samples"))
     o.samples = static_cast<std::size_t>(parse_integer("samples", values["samples"], 1, 1 << 28));
@@ -155,6 +169,11 @@ std::string usage_text() {
         "  --json                 print one JSON document on stdout instead of the table\n"
         "  --csv                  print the results as CSV on stdout instead of the table\n"
         "  --no-peers             skip the peers (the roofline is still measured)\n"
+        "  --specialisation       instead: scene-specialised against generic kernels on four\n"
+        "                         scene families, with cold build, disk-cache and memory-cache\n"
+        "                         times and break-even frames (default 1048576 samples and\n"
+        "                         precise only; --lights, --shininess, --specular-model do not\n"
+        "                         apply; the disk cache is a temporary directory for the run)\n"
         "  --help                 this text\n"
         "\n"
         "Each clshade mode runs in the kernel shape the library picks and in the other shape.\n"

@@ -37,7 +37,14 @@ struct Options {
   bool csv = false;
   bool peers = true;
   bool help = false;
+  // --specialisation: the scene families' specialised and generic kernels with their build
+  // and cache-load times (specialisation.cpp) instead of the modes against the peers. The
+  // families fix their own scenes; the sample count defaults to kSpecialisationSamples and the
+  // modes to precise.
+  bool specialisation = false;
 };
+
+inline constexpr std::size_t kSpecialisationSamples = 1048576;
 
 Options parse_options(const std::vector<std::string>& args);
 std::string usage_text();

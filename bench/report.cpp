@@ -15,8 +15,16 @@ Json opt(const std::optional<double>& v) {
   return *v;
 }
 
+// Whether the run is a --specialisation one, whose rows all carry the family keys (null where
+// they do not apply, as in the roofline rows), so that every CSV line has the header's columns.
+bool has_families(const std::vector<Result>& results) {
+  for (const Result& r : results)
+    if (!r.family.empty()) return true;
+  return false;
+}
+
 // The rows' keys in order, shared by the JSON and the CSV.
-Json flat_row(const Result& r) {
+Json flat_row(const Result& r, bool family_keys) {
   Json j;
   j["name"] = r.name;
   j["kind"] = r.kind;
@@ -47,6 +55,22 @@ Json flat_row(const Result& r) {
   j["max_8bit_diff"] = a ? Json(a->max_8bit_diff) : Json(nullptr);
   j["nonfinite"] = a ? Json(a->nonfinite) : Json(nullptr);
   j["accuracy_samples"] = a ? Json(r.accuracy_samples) : Json(nullptr);
+  if (!family_keys) return j;
+  j["family"] = r.family.empty() ? Json(nullptr) : Json(r.family);
+  j["scene"] = r.scene.empty() ? Json(nullptr) : Json(r.scene);
+  j["shininess"] = opt(r.shininess);
+  j["specialised"] = r.specialised ? Json(*r.specialised) : Json(nullptr);
+  j["build_seconds_warm_disk"] = opt(r.build_seconds_warm_disk);
+  j["build_seconds_warm_memory"] = opt(r.build_seconds_warm_memory);
+  j["first_dispatch_seconds_cold"] = opt(r.first_dispatch_seconds_cold);
+  j["first_dispatch_seconds_warm_disk"] = opt(r.first_dispatch_seconds_warm_disk);
+  auto frames = [](const std::optional<double>& v) {
+    if (v && std::isinf(*v) && *v > 0) return Json("never");
+    return opt(v);
+  };
+  j["break_even_frames"] = frames(r.break_even_frames);
+  j["break_even_frames_warm_disk"] = frames(r.break_even_frames_warm_disk);
+  j["speedup_vs_generic"] = opt(r.speedup_vs_generic);
   return j;
 }
 
@@ -103,12 +127,14 @@ Json to_json(const RunInfo& info, const std::vector<Result>& results) {
     j["threshold"] = t.threshold;
     j["unit"] = t.unit;
     j["met"] = t.met ? Json(*t.met) : Json(nullptr);
+    if (t.comparison != ">=") j["comparison"] = t.comparison;
     targets.push_back(j);
   }
   doc["targets"] = targets;
   Json rows = Json::array();
+  const bool families = has_families(results);
   for (const Result& r : results) {
-    Json j = flat_row(r);
+    Json j = flat_row(r, families);
     Json s = Json::object();
     for (const auto& [peer, ratio] : r.speedup_vs) s[peer] = opt(ratio);
     j["speedup_vs"] = r.sample_lights_per_s ? s : Json(nullptr);
@@ -122,7 +148,8 @@ Json to_json(const RunInfo& info, const std::vector<Result>& results) {
 
 void print_csv(std::ostream& os, const std::vector<Result>& results) {
   const std::vector<std::string> peers = peer_names(results);
-  const Json keys = flat_row(Result{});
+  const bool families = has_families(results);
+  const Json keys = flat_row(Result{}, families);
   std::vector<std::string> header;
   for (const auto& item : keys.items()) header.push_back(item.key());
   for (const auto& p : peers) header.push_back("speedup_vs:" + p);
@@ -131,7 +158,7 @@ void print_csv(std::ostream& os, const std::vector<Result>& results) {
   for (std::size_t i = 0; i < header.size(); ++i) os << (i ? "," : "") << csv_field(header[i]);
   os << "\n";
   for (const Result& r : results) {
-    const Json row = flat_row(r);
+    const Json row = flat_row(r, families);
     bool first = true;
     for (const auto& item : row.items()) {
       os << (first ? "" : ",") << csv_field(item.value());
@@ -240,6 +267,143 @@ void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result
     }
   }
 
+  bool any_note = false;
+  for (const Result& r : results) {
+    if (r.notes.empty()) continue;
+    if (!any_note) os << "\nnotes:\n";
+    any_note = true;
+    os << "  " << r.name << ": " << join(r.notes, "; ") << "\n";
+  }
+}
+
+void print_specialisation_table(std::ostream& os, const RunInfo& info,
+                                const std::vector<Result>& results) {
+  const Json& h = info.header;
+  os << "clshade-bench --specialisation\n";
+  os << "  device:    " << h["device"]["description"].get<std::string>() << "\n";
+  os << "  driver:    " << h["driver"].get<std::string>() << "\n";
+  os << "  cpu:       " << h["cpu_model"].get<std::string>() << "\n";
+  os << "  command:   " << h["command_line"].get<std::string>() << "\n";
+  os << "  work:      " << h["samples"].get<std::size_t>()
+     << " samples per frame, the same samples for every family\n";
+  for (const Json& f : h["families"]) {
+    os << "    " << std::left << std::setw(20) << f["name"].get<std::string>() << std::right << " "
+       << f["description"].get<std::string>() << "\n";
+  }
+  os << "  timing:    " << h["warmup"].get<int>() << " warm-up + " << h["repetitions"].get<int>()
+     << " timed rounds, round-robin over all rows; kernel = median OpenCL event time\n";
+  os << "  builds:    cold = build_nonce build (+ the first dispatch's extra), disk = load from\n"
+     << "             the on-disk cache into a fresh Context (+ first dispatch), memory = a\n"
+     << "             Shader::prepare hitting the Context's programs\n";
+  os << "  cache:     " << h["cache_dir"].get<std::string>() << " (this run only)\n";
+  os << "  load:      " << fmt("%.2f", h["load_average_start"].get<double>()) << " at the start, "
+     << fmt("%.2f", h["load_average_end"].get<double>()) << " at the end (1-minute average, "
+     << h["cpu_threads"].get<unsigned>() << " CPUs; the machine may be shared)\n\n";
+
+  const std::vector<std::size_t> w = {20, 12, 11, 8, 6, 6, 23, 9, 13, 14, 7, 15, 9, 6};
+  const std::vector<std::string> head = {"family/scene",
+                                         "mode",
+                                         "kernel",
+                                         "G s-l/s",
+                                         "GB/s",
+                                         "%roof",
+                                         "kernel ms med [min,max]",
+                                         "x generic",
+                                         "cold s (+1st)",
+                                         "disk ms (+1st)",
+                                         "mem us",
+                                         "break-even c/d",
+                                         "max rel",
+                                         "nonfin"};
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    if (i) os << ' ';
+    pad(os, head[i], w[i], i <= 2);
+  }
+  os << "\n";
+  auto frames = [](const std::optional<double>& v) -> std::string {
+    if (!v) return "-";
+    if (std::isinf(*v)) return "never";
+    return fmt(*v < 10 ? "%.1f" : "%.0f", *v);
+  };
+  std::string last_family;
+  std::vector<const Result*> ceilings;
+  for (const Result& r : results) {
+    if (r.kind == "roofline") {
+      ceilings.push_back(&r);
+      continue;
+    }
+    if (r.family != last_family && !last_family.empty()) os << "\n";
+    last_family = r.family;
+    std::vector<std::string> c(head.size(), "-");
+    c[0] = r.scene;
+    c[1] = r.precision;
+    c[2] = r.specialised ? (*r.specialised ? "specialised" : "generic") : "-";
+    if (!r.error.empty()) {
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (i) os << ' ';
+        pad(os, c[i], w[i], true);
+      }
+      os << " failed: " << r.error << "\n";
+      continue;
+    }
+    if (r.sample_lights_per_s) c[3] = fmt("%.3f", *r.sample_lights_per_s * 1e-9);
+    c[4] = fmt_opt("%.1f", r.gbytes_per_s);
+    c[5] = fmt_opt("%.0f", r.percent_of_roofline);
+    if (r.kernel) {
+      const int digits = r.kernel->median < 0.01 ? 2 : r.kernel->median < 1 ? 1 : 0;
+      const std::string f = "%." + std::to_string(digits) + "f";
+      c[6] = fmt(f.c_str(), r.kernel->median * 1e3) + " [" + fmt(f.c_str(), r.kernel->min * 1e3) +
+             "," + fmt(f.c_str(), r.kernel->max * 1e3) + "]";
+    }
+    c[7] = r.speedup_vs_generic ? fmt("%.2fx", *r.speedup_vs_generic) : "-";
+    if (r.build_seconds_cold)
+      c[8] = fmt("%.2f", *r.build_seconds_cold) + " (+" +
+             fmt_opt("%.2f", r.first_dispatch_seconds_cold) + ")";
+    if (r.build_seconds_warm_disk)
+      c[9] = fmt("%.1f", *r.build_seconds_warm_disk * 1e3) + " (+" +
+             (r.first_dispatch_seconds_warm_disk
+                  ? fmt("%.1f", *r.first_dispatch_seconds_warm_disk * 1e3)
+                  : std::string("-")) +
+             ")";
+    if (r.build_seconds_warm_memory) c[10] = fmt("%.1f", *r.build_seconds_warm_memory * 1e6);
+    if (r.break_even_frames)
+      c[11] = frames(r.break_even_frames) + " / " + frames(r.break_even_frames_warm_disk);
+    if (r.accuracy) {
+      c[12] = fmt("%.2e", r.accuracy->max_rel);
+      c[13] = std::to_string(r.accuracy->nonfinite);
+    }
+    for (std::size_t i = 0; i < c.size(); ++i) {
+      if (i) os << ' ';
+      pad(os, c[i], w[i], i <= 2);
+    }
+    os << "\n";
+  }
+  if (!ceilings.empty()) {
+    os << "\nceilings, measured in the same rounds (%roof is against these):\n";
+    for (const Result* r : ceilings) {
+      os << "  ";
+      pad(os, r->name, 44, true);
+      if (!r->error.empty())
+        os << " failed: " << r->error;
+      else if (r->gflops_per_s)
+        os << " " << fmt("%.1f", *r->gflops_per_s) << " GFLOP/s";
+      else if (r->gbytes_per_s)
+        os << " " << fmt("%.2f", *r->gbytes_per_s) << " GB/s";
+      os << "\n";
+    }
+  }
+  os << "\n  x generic: kernel-time ratio, generic / specialised, on the same scene;\n"
+        "  break-even c/d: frames until the specialised kernel's saving pays for its cold\n"
+        "  build (c) or its disk load (d), first dispatch included\n";
+
+  if (!info.targets.empty()) {
+    os << "\ntargets:\n";
+    for (const Target& t : info.targets) {
+      const std::string verdict = !t.met ? "not measured" : *t.met ? "met" : "NOT MET";
+      os << "  " << std::left << std::setw(74) << t.description << std::right << " "
+         << std::setw(10) << fmt_opt("%.3g", t.value) << " " << t.unit << "  " << verdict << "\n";
+    }
+  }
   bool any_note = false;
   for (const Result& r : results) {
     if (r.notes.empty()) continue;

@@ -40,6 +40,24 @@ struct Result {
   std::size_t accuracy_samples = 0;
   std::map<std::string, double> speedup_vs;
 
+  // --specialisation only (its JSON and CSV rows all carry these keys, null where they do not
+  // apply): one scene family's specialised or generic kernel. Build times are the library's
+  // ShadeStats::build_seconds (cold: a build_nonce build; warm disk: the load into a fresh Context;
+  // warm memory: the wall time of a Shader::prepare that hits the Context's programs);
+  // first_dispatch_seconds_* is what the first dispatch costs beyond the second, where the driver
+  // compiles per local size.
+  std::string family;
+  std::string scene;
+  std::optional<double> shininess;
+  std::optional<bool> specialised;
+  std::optional<double> build_seconds_warm_disk, build_seconds_warm_memory;
+  std::optional<double> first_dispatch_seconds_cold, first_dispatch_seconds_warm_disk;
+  // Frames (of this row's sample count) after which the kernel-time saving over the generic
+  // kernel has paid for the cold build or the disk load, first dispatch included; +infinity
+  // ("never" in the JSON) when the specialised kernel is not faster.
+  std::optional<double> break_even_frames, break_even_frames_warm_disk;
+  std::optional<double> speedup_vs_generic;
+
   std::vector<std::string> notes;
   std::string error;  // non-empty: this row could not be measured
 
@@ -53,7 +71,8 @@ struct Target {
   std::optional<double> value;
   double threshold = 0.0;
   std::string unit;
-  std::optional<bool> met;  // null: not measured in this run
+  std::optional<bool> met;        // null: not measured in this run
+  std::string comparison = ">=";  // how value meets threshold: ">=", "<", ...
 };
 
 // Everything the JSON says besides the results.
@@ -65,5 +84,8 @@ struct RunInfo {
 nlohmann::ordered_json to_json(const RunInfo& info, const std::vector<Result>& results);
 void print_csv(std::ostream& os, const std::vector<Result>& results);
 void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
+// The --specialisation table: one line per family, mode and kernel.
+void print_specialisation_table(std::ostream& os, const RunInfo& info,
+                                const std::vector<Result>& results);
 
 }  // namespace clshade::bench
