@@ -21,15 +21,9 @@ static inline realv CLSHADE_FN(log2v)(realv x) {
   return fma(t, q, CLSHADE_CONVERT_REALV(e));
 }
 
-/* 1/sqrt(x) for x > 0: the classic bit-level first guess and two Newton steps (relative error
- * below 5e-6); avoids a square root and a division per light. */
-static inline realv CLSHADE_FN(rsqrtv)(realv x) {
-  realv y = CLSHADE_AS_REALV(0x5f375a86 - (CLSHADE_AS_INTV(x) >> 1));
-  const realv h = 0.5f * x;
-  y = y * fma(-h * y, y, 1.5f);
-  y = y * fma(-h * y, y, 1.5f);
-  return y;
-}
+/* The built-in: a Newton-refined bit-level guess (4.7e-6 relative) was no faster here and
+ * moved the peak of a 1e4-exponent highlight or spot by several times Fast's bound. */
+static inline realv CLSHADE_FN(rsqrtv)(realv x) { return rsqrt(x); }
 
 /* 2^y for y <= 0, as in math_precise.cl with the Taylor series cut at f^4 (relative error
  * below 6e-5). */

@@ -65,13 +65,19 @@ typedef clshade_light_f64 light_t;
 typedef clshade_material_f64 material_t;
 typedef clshade_frame_f64 frame_t;
 #define REAL_MAX DBL_MAX
+#define CLSHADE_REAL_MIN DBL_MIN
 #else
 #define REAL float
 typedef clshade_light_f32 light_t;
 typedef clshade_material_f32 material_t;
 typedef clshade_frame_f32 frame_t;
 #define REAL_MAX FLT_MAX
+#define CLSHADE_REAL_MIN FLT_MIN
 #endif
+
+/* Squared distances outside [2^-100, 2^100] take the scaled path in add_light. */
+#define CLSHADE_DIST2_LOW 7.88860905e-31
+#define CLSHADE_DIST2_HIGH 1.26765060e30
 
 #define CLSHADE_CAT_(a, b) a##b
 #define CLSHADE_CAT(a, b) CLSHADE_CAT_(a, b)
@@ -129,6 +135,7 @@ typedef clshade_frame_f32 frame_t;
 #define LOAD_REALV(ptr) CLSHADE_CAT(vload, W)(0, (ptr))
 #define STORE_REALV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
 #define STORE_OUTV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
+#define CLSHADE_ANY(cond) any(cond)
 #define KERNEL_NAME shade_samples_vector
 #if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
 #include "math_fast.cl"
@@ -150,6 +157,7 @@ typedef clshade_frame_f32 frame_t;
 #undef ushortv
 #undef outv
 #undef TO_OUT
+#undef CLSHADE_ANY
 #undef KERNEL_NAME
 
 /* Scalar shape. */
@@ -170,6 +178,7 @@ typedef clshade_frame_f32 frame_t;
 #define LOAD_REALV(ptr) ((ptr)[0])
 #define STORE_REALV(v, ptr) ((ptr)[0] = (v))
 #define STORE_OUTV(v, ptr) ((ptr)[0] = (v))
+#define CLSHADE_ANY(cond) (cond)
 #define KERNEL_NAME shade_samples_scalar
 #if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
 #include "math_fast.cl"

@@ -69,13 +69,31 @@ static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_
     weight = (realv)(REAL)1;
   } else {
     const realv wx = light.pos_x - smp->vx, wy = light.pos_y - smp->vy, wz = light.pos_z - smp->vz;
-    const realv dist2 = wx * wx + wy * wy + wz * wz;
-    /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
-     * (without a cone) counts. */
-    const realv inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrtv)(dist2) : (realv)(REAL)0;
-    lx = wx * inv;
-    ly = wy * inv;
-    lz = wz * inv;
+    realv dist2 = wx * wx + wy * wy + wz * wz;
+    realv inv, dist;
+    if (CLSHADE_ANY(dist2 < (REAL)CLSHADE_DIST2_LOW || dist2 > (REAL)CLSHADE_DIST2_HIGH)) {
+      /* The square under- or overflows (a light 1e-30 or 1e20 away): scale the offset by its
+       * largest component first, as for the normal. Rare, so a branch for the whole group. */
+      const realv big = fmax(fmax(fabs(wx), fabs(wy)), fabs(wz));
+      const realv s = (big >= (REAL)CLSHADE_REAL_MIN) ? (REAL)1 / big : (realv)(REAL)0;
+      const realv ux = wx * s, uy = wy * s, uz = wz * s;
+      const realv u2 = ux * ux + uy * uy + uz * uz; /* in [1, 3], or 0 */
+      const realv ui = (u2 > (REAL)0) ? rsqrt(u2) : (realv)(REAL)0;
+      lx = ux * ui;
+      ly = uy * ui;
+      lz = uz * ui;
+      dist = big * (u2 * ui);
+      dist2 = dist * dist; /* may still over- or underflow; the forms below allow for it */
+      inv = (dist > (REAL)0) ? (REAL)1 / dist : (realv)(REAL)0;
+    } else {
+      /* A light exactly at the sample has no direction: L = 0, so only its ambient term and
+       * (without a cone) counts. */
+      inv = (dist2 > (REAL)0) ? CLSHADE_FN(rsqrtv)(dist2) : (realv)(REAL)0;
+      dist = dist2 * inv;
+      lx = wx * inv;
+      ly = wy * inv;
+      lz = wz * inv;
+    }
     /* att = 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN) in every form. */
     if (form == CLSHADE_ATT_NONE) {
       weight = (realv)(REAL)1;
@@ -87,10 +105,10 @@ static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_
       const realv q = inv * inv * ((REAL)1 / light.att_q);
       weight = (dist2 > (REAL)0) ? fmin(q, max_att) : (realv)max_att;
     } else {
-      const realv dist = dist2 * inv;
+      /* (k_q d) d, not k_q d^2: with k_q = 0 an overflowing d^2 must not make 0 * inf. */
       const realv denom = (form == CLSHADE_ATT_LINEAR)
                               ? light.att_c + light.att_l * dist
-                              : light.att_c + light.att_l * dist + light.att_q * dist2;
+                              : light.att_c + light.att_l * dist + (light.att_q * dist) * dist;
       weight = (REAL)1 / fmax(denom, (REAL)CLSHADE_ATT_DENOM_MIN);
     }
     if (cone) {
@@ -171,7 +189,8 @@ __kernel void KERNEL_NAME(
   realv nx = LOAD_F(nx_in + s), ny = LOAD_F(ny_in + s), nz = LOAD_F(nz_in + s);
   {
     const realv big = fmax(fmax(fabs(nx), fabs(ny)), fabs(nz));
-    const realv scale = (big > (REAL)0) ? (REAL)1 / big : (realv)(REAL)0;
+    /* Below the smallest normal 1 / big would overflow on devices that keep denormals. */
+    const realv scale = (big >= (REAL)CLSHADE_REAL_MIN) ? (REAL)1 / big : (realv)(REAL)0;
     nx *= scale;
     ny *= scale;
     nz *= scale;

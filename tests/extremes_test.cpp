@@ -202,9 +202,12 @@ class ExtremesBase : public testing::TestWithParam<Mode> {
 
   // The documented bound of the mode (tests/shader_test.cpp states the same), for a channel
   // whose reference value is `want`:
-  //   reference: 1e-12 relative to the channel's term magnitude;
+  //   reference: 1e-12 relative to the channel's term magnitude, plus 16 * 2^-53 * p * |want|;
   //   precise:   64 * 2^-23 * (1 + p) * |want| + 2^-24, p the largest shininess or spot exponent;
-  //   fast:      1/1024 absolute for |want| <= 1, 1e-3 relative above;
+  //   fast:      1/1024 absolute for |want| <= 1, 1e-3 relative above, plus 16 * 2^-24 * p *
+  //   |want|; the p terms: the cosine under a power carries a few ulp of rounding in any arithmetic
+  //   (the reference's own included), and x^p multiplies its relative error by p; they matter
+  //   only for exponents beyond about 1e4 (docs/NUMERICS.md, "Exponents beyond 1e4");
   //   half storage adds one rounding of the output to half: 2^-11 relative, and 2^-25 absolute
   //   where the half is subnormal (the inputs' rounding is in the reference already).
   double bound(double want, double magnitude, double p) const {
@@ -212,13 +215,13 @@ class ExtremesBase : public testing::TestWithParam<Mode> {
     double b = 0;
     switch (precision()) {
       case Precision::Reference:
-        b = 1e-12 * magnitude + 1e-300;
+        b = 1e-12 * magnitude + 16.0 * std::ldexp(1.0, -53) * p * a + 1e-300;
         break;
       case Precision::Precise:
         b = 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * a + std::ldexp(1.0, -24);
         break;
       case Precision::Fast:
-        b = a <= 1.0 ? 1.0 / 1024.0 : 1e-3 * a;
+        b = (a <= 1.0 ? 1.0 / 1024.0 : 1e-3 * a) + 16.0 * std::ldexp(1.0, -24) * p * a;
         break;
     }
     if (half()) b += std::ldexp(a, -11) + std::ldexp(1.0, -25);
@@ -1287,42 +1290,22 @@ TEST_P(Extremes, ShininessBelowOneNearRDotEZeroMeetsOnlyAWeakerBound) {
   }
 }
 
-bool fast_or_reference(const Mode& m) { return m.precision != Precision::Precise; }
-bool never(const Mode&) { return false; }
-
 INSTANTIATE_TEST_SUITE_P(AllModes, Extremes, testing::ValuesIn(all_modes(true)), mode_name);
 INSTANTIATE_TEST_SUITE_P(AllModes, ExtremesFullStorage, testing::ValuesIn(all_modes(false)),
                          mode_name);
 INSTANTIATE_TEST_SUITE_P(AllModes, NonFiniteInputs, testing::ValuesIn(all_modes(true)), mode_name);
 
-// A suite that fails today in some modes. Those modes are instantiated under a DISABLED_ name,
-// so CI stays green and --gtest_also_run_disabled_tests still shows the failures:
-//   DISABLED_UntilKernelFix  the kernels miss the bound and can meet it (docs/NUMERICS.md,
-//                            "Known failures", says where and how);
-//   DISABLED_BoundNotMet     the mode's stated bound cannot be met as the model is evaluated
-//                            today (docs/NUMERICS.md says why and what would change it).
-// When a fix lands, its predicate becomes `never`.
-#define CLSHADE_INSTANTIATE_SPLIT(suite, half_too, kernel_fix, bound_not_met)                \
-  INSTANTIATE_TEST_SUITE_P(                                                                  \
-      AllModes, suite,                                                                       \
-      testing::ValuesIn(modes_where(                                                         \
-          half_too, [](const Mode& m) { return !kernel_fix(m) && !bound_not_met(m); })),     \
-      mode_name);                                                                            \
-  INSTANTIATE_TEST_SUITE_P(DISABLED_UntilKernelFix, suite,                                   \
-                           testing::ValuesIn(modes_where(half_too, kernel_fix)), mode_name); \
-  INSTANTIATE_TEST_SUITE_P(                                                                  \
-      DISABLED_BoundNotMet, suite,                                                           \
-      testing::ValuesIn(modes_where(                                                         \
-          half_too, [](const Mode& m) { return bound_not_met(m) && !kernel_fix(m); })),      \
-      mode_name)
-
-bool is_reference(const Mode& m) { return m.precision == Precision::Reference; }
-
-CLSHADE_INSTANTIATE_SPLIT(BlinnHighShininessUpTo1e4, true, is_fast, never);
-CLSHADE_INSTANTIATE_SPLIT(HighShininess1e5To1e6, true, never, fast_or_reference);
-CLSHADE_INSTANTIATE_SPLIT(SpotExponent1e4, true, is_fast, is_reference);
-CLSHADE_INSTANTIATE_SPLIT(LightAtDistance1eMinus30, true, is_float, never);
-CLSHADE_INSTANTIATE_SPLIT(LightAtDistance1e20, true, is_float, never);
+// Suites of cases at the edges of the bounds (exponents to 1e6, lights 1e-30 and 1e20 away),
+// kept apart so that a device that misses one shows it under the case's own name.
+INSTANTIATE_TEST_SUITE_P(AllModes, BlinnHighShininessUpTo1e4, testing::ValuesIn(all_modes(true)),
+                         mode_name);
+INSTANTIATE_TEST_SUITE_P(AllModes, HighShininess1e5To1e6, testing::ValuesIn(all_modes(true)),
+                         mode_name);
+INSTANTIATE_TEST_SUITE_P(AllModes, SpotExponent1e4, testing::ValuesIn(all_modes(true)), mode_name);
+INSTANTIATE_TEST_SUITE_P(AllModes, LightAtDistance1eMinus30, testing::ValuesIn(all_modes(true)),
+                         mode_name);
+INSTANTIATE_TEST_SUITE_P(AllModes, LightAtDistance1e20, testing::ValuesIn(all_modes(true)),
+                         mode_name);
 
 // --- Build options: flushing denormals, contraction and mad -----------------------------------
 

@@ -245,9 +245,8 @@ TEST_P(KernelMath, RsqrtRelativeErrorAcrossTheFloatRange) {
     const double rel = std::abs(r[i] - want) / want;
     if (rel > e.max_rel) e = {rel, 0, x[i]};
   }
-  // precise: the built-in rsqrt (OpenCL allows 2 ulp); fast: two Newton steps from the
-  // bit-level guess leave at most 4.7e-6 relative.
-  const double bound = fast() ? 5e-6 : 2 * std::ldexp(1.0, -23);
+  // Both modes use the built-in rsqrt, which OpenCL allows 2 ulp.
+  const double bound = 2 * std::ldexp(1.0, -23);
   EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
   std::printf("rsqrt (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()), e.max_rel,
               e.at);
