@@ -45,8 +45,6 @@ std::string mode_name(const testing::TestParamInfo<Mode>& info) {
          (info.param.half ? "_half" : "") + (info.param.specialise ? "" : "_generic");
 }
 
-bool is_float(const Mode& m) { return m.precision != Precision::Reference; }
-bool is_fast(const Mode& m) { return m.precision == Precision::Fast; }
 
 // Every precision and shape, with both kernels; half storage with the float precisions when
 // `half_too`; only those modes for which `keep` holds.
