@@ -61,6 +61,7 @@ Json flat_row(const Result& r, bool family_keys) {
   j["shininess"] = opt(r.shininess);
   j["specialised"] = r.specialised ? Json(*r.specialised) : Json(nullptr);
   j["build_seconds_warm_disk"] = opt(r.build_seconds_warm_disk);
+  j["build_seconds_warm_disk_max"] = opt(r.build_seconds_warm_disk_max);
   j["build_seconds_warm_memory"] = opt(r.build_seconds_warm_memory);
   j["first_dispatch_seconds_cold"] = opt(r.first_dispatch_seconds_cold);
   j["first_dispatch_seconds_warm_disk"] = opt(r.first_dispatch_seconds_warm_disk);

@@ -50,7 +50,8 @@ struct Result {
   std::string scene;
   std::optional<double> shininess;
   std::optional<bool> specialised;
-  std::optional<double> build_seconds_warm_disk, build_seconds_warm_memory;
+  std::optional<double> build_seconds_warm_disk, build_seconds_warm_disk_max;
+  std::optional<double> build_seconds_warm_memory;
   std::optional<double> first_dispatch_seconds_cold, first_dispatch_seconds_warm_disk;
   // Frames (of this row's sample count) after which the kernel-time saving over the generic
   // kernel has paid for the cold build or the disk load, first dispatch included; +infinity

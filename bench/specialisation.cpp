@@ -36,6 +36,7 @@ using Json = nlohmann::ordered_json;
 constexpr std::size_t kProbeSamples = 1024;
 // A memory hit costs microseconds: the median of many calls, so one preemption does not count.
 constexpr int kMemoryHitCalls = 31;
+constexpr int kWarmLoads = 5;
 
 // The machine's real caches stay untouched: clshade's disk cache and PoCL's kernel cache both
 // live in a temporary directory for the run. PoCL reads POCL_CACHE_DIR when the platform starts,
@@ -118,6 +119,15 @@ std::vector<FamilyScene> family_scenes() {
                "4 point lights (attenuation (1, 0.1, 0.01)), 4 spots with cones, 1 directional, "
                "Phong, shininess 32",
                make_bench_scene(mixed, 32.0f, SpecularModel::Phong), mixed, true, 32.0});
+  s.push_back({"no-lights",
+               "the directional-matte scene without its light: the per-sample work alone, "
+               "what a frame costs before any light",
+               edited(make_bench_scene(directional, 32.0f, SpecularModel::Phong),
+                      [](SceneDesc& d) {
+                        d.materials[0].specular = Vec3{0.0f, 0.0f, 0.0f};
+                        d.lights.clear();
+                      }),
+               LightMix{0, 0, 0}, false, 0.0});
   s.push_back({"point-quadratic-31.5",
                "the point-quadratic scene with shininess 31.5 (not an integer)",
                edited(make_bench_scene(points, 31.5f, SpecularModel::Phong), quadratic), points,
@@ -128,6 +138,8 @@ std::vector<FamilyScene> family_scenes() {
 // A family's rows: one scene each, except that the shininess family puts the point-quadratic
 // scene beside its non-integer twin. Its shininess-32 rows are measured again, as their own
 // rows, so that the pair is compared within the same rounds and the repeat shows the noise.
+// The no-lights family is the floor under the others: with one light, most of a frame is work
+// that does not depend on the lights, which bounds what specialising them can save.
 struct Case {
   std::string family;
   std::string label;
@@ -139,12 +151,13 @@ std::vector<Case> family_cases() {
           {"point-quadratic", "point-quadratic", 1},
           {"mixed-spots", "mixed-spots", 2},
           {"integer-shininess", "shininess-32", 1},
-          {"integer-shininess", "shininess-31.5", 3}};
+          {"integer-shininess", "shininess-31.5", 4},
+          {"no-lights", "no-lights", 3}};
 }
 
 struct BuildTimes {
   double cold = 0.0, cold_first_dispatch = 0.0;
-  double warm_disk = 0.0, warm_disk_first_dispatch = 0.0;
+  double warm_disk = 0.0, warm_disk_max = 0.0, warm_disk_first_dispatch = 0.0;
   double memory = 0.0;
   std::vector<std::string> notes;
 };
@@ -203,19 +216,25 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   probe.shade(shader, scene, o);
   disk_cache::store_missing(shader.context());
 
-  {
+  // A load takes milliseconds, so one preemption on a shared machine would decide it: the
+  // median over several fresh Contexts, with the slowest kept too.
+  std::vector<double> loads, first_dispatches;
+  for (int i = 0; i < kWarmLoads; ++i) {
     Context fresh(device);
     Shader fresh_shader(fresh);
     const disk_cache::Counters c1 = disk_cache::counters();
-    t.warm_disk = fresh_shader.prepare(scene, o);
+    loads.push_back(fresh_shader.prepare(scene, o));
     const disk_cache::Counters c2 = disk_cache::counters();
-    if (c2.disk_loads == c1.disk_loads)
+    if (c2.disk_loads == c1.disk_loads && i == 0)
       t.notes.push_back(c2.builds > c1.builds
                             ? "the fresh Context built the program instead of loading it from "
                               "the disk cache: build_seconds_warm_disk is a build"
                             : "the fresh Context did not load the program from the disk cache");
-    t.warm_disk_first_dispatch = probe.first_dispatch_extra(fresh_shader, scene, o);
+    first_dispatches.push_back(probe.first_dispatch_extra(fresh_shader, scene, o));
   }
+  t.warm_disk = Summary::of(loads).median;
+  t.warm_disk_max = Summary::of(loads).max;
+  t.warm_disk_first_dispatch = Summary::of(first_dispatches).median;
 
   std::vector<double> hits;
   for (int i = 0; i < kMemoryHitCalls; ++i) {
@@ -294,6 +313,7 @@ void apply_builds(Result& r, const BuildTimes& b) {
   r.build_seconds_cold = b.cold;
   r.first_dispatch_seconds_cold = b.cold_first_dispatch;
   r.build_seconds_warm_disk = b.warm_disk;
+  r.build_seconds_warm_disk_max = b.warm_disk_max;
   r.first_dispatch_seconds_warm_disk = b.warm_disk_first_dispatch;
   r.build_seconds_warm_memory = b.memory;
   // The existing key keeps its meaning: what a second process pays.
@@ -540,6 +560,9 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
     const SpecularModel model = SpecularModel::Phong;
     derive_rates(row.r, n, fs.mix.total(), flops_per_sample(model),
                  flops_per_sample_light(fs.mix, model), roof);
+    // No sample-lights without lights; the bytes are still moved.
+    if (fs.mix.total() == 0 && row.r.kernel && row.r.kernel->median > 0)
+      row.r.gbytes_per_s = n * row.r.bytes_per_sample / row.r.kernel->median * 1e-9;
   }
   for (Row& row : rows) {
     Result& s = row.r;
