@@ -286,6 +286,9 @@ class FrameRuns {
     r.shape = s.vector_width > 1 ? "vector" : "scalar";
   }
 
+  // One per timed round, in round order.
+  const std::vector<double>& kernel_times() const { return kernel_; }
+
   void summarise(Result& r) const {
     if (kernel_.empty()) return;
     r.kernel = Summary::of(kernel_);
@@ -321,15 +324,21 @@ void apply_builds(Result& r, const BuildTimes& b) {
   r.notes.insert(r.notes.end(), b.notes.begin(), b.notes.end());
 }
 
-const Result* find(const std::vector<Row>& rows, const std::string& precision,
-                   const std::string& label, bool specialised) {
+const Row* find_row(const std::vector<Row>& rows, const std::string& precision,
+                    const std::string& label, bool specialised) {
   for (const Row& row : rows) {
     const Result& r = row.r;
     if (r.precision == precision && r.scene == label && r.specialised == specialised &&
-        r.error.empty() && r.kernel)
-      return &r;
+        r.error.empty() && r.kernel && row.runs)
+      return &row;
   }
   return nullptr;
+}
+
+const Result* find(const std::vector<Row>& rows, const std::string& precision,
+                   const std::string& label, bool specialised) {
+  const Row* row = find_row(rows, precision, label, specialised);
+  return row ? &row->r : nullptr;
 }
 
 std::vector<Target> evaluate_targets(const std::vector<Row>& rows, const std::vector<Mode>& modes) {
@@ -368,20 +377,29 @@ std::vector<Target> evaluate_targets(const std::vector<Row>& rows, const std::ve
     if (load.value) load.met = *load.value < load.threshold;
     targets.push_back(load);
 
-    // "Measurably": the medians 5% apart and every timed run of the integer scene faster
-    // than every run of the other, which load drift alone rarely produces.
+    // "Measurably", on a machine whose load halves a kernel's speed now and then: the medians
+    // 5% apart, and the integer scene faster in at least 3 of every 4 rounds. In each round
+    // the two rows run milliseconds apart, so a round compares them under the same load; by chance
+    // alone (a sign test) 16 or more of 21 rounds happen about once in 75 runs.
     Target shin{"integer_shininess_speedup_" + mode.name,
-                "specialised shininess 32 vs 31.5: >= 1.05x, runs' ranges disjoint" + m,
+                "specialised shininess 32 vs 31.5: >= 1.05x, faster in >= 3/4 of rounds",
                 {},
                 1.05,
                 "x",
                 {}};
-    const Result* a = find(rows, mode.name, "shininess-32", true);
-    const Result* b = find(rows, mode.name, "shininess-31.5", true);
-    if (a && b && a->kernel->median > 0) {
-      shin.value = b->kernel->median / a->kernel->median;
-      shin.met = *shin.value >= shin.threshold && a->kernel->max < b->kernel->min;
+    const Row* a = find_row(rows, mode.name, "shininess-32", true);
+    const Row* b = find_row(rows, mode.name, "shininess-31.5", true);
+    if (a && b && a->r.kernel->median > 0) {
+      const std::vector<double>& ta = a->runs->kernel_times();
+      const std::vector<double>& tb = b->runs->kernel_times();
+      const std::size_t rounds = std::min(ta.size(), tb.size());
+      std::size_t wins = 0;
+      for (std::size_t i = 0; i < rounds; ++i) wins += ta[i] < tb[i] ? 1 : 0;
+      shin.value = b->r.kernel->median / a->r.kernel->median;
+      shin.met = *shin.value >= shin.threshold && 4 * wins >= 3 * rounds;
+      shin.description += " (" + std::to_string(wins) + "/" + std::to_string(rounds) + ")";
     }
+    shin.description += m;
     targets.push_back(shin);
   }
   return targets;
