@@ -17,8 +17,11 @@ if(CLSHADE_SANITIZE)
     # A report must fail the test that triggered it, not scroll past in its log.
     list(APPEND clshade_sanitize_flags -fno-sanitize-recover=undefined)
   endif()
-  # Line numbers in the reports, whatever the build type.
-  add_compile_options(${clshade_sanitize_flags} -g)
+  # Line numbers in the reports: line tables (-g1) where the build type has no debug info.
+  if(NOT CMAKE_BUILD_TYPE MATCHES "^(Debug|RelWithDebInfo)$")
+    list(APPEND clshade_sanitize_flags -g1)
+  endif()
+  add_compile_options(${clshade_sanitize_flags})
   add_link_options(${clshade_sanitize_flags})
   unset(clshade_sanitize_flags)
 endif()

@@ -10,13 +10,13 @@ endif()
 # are fuzzed under ASan and UBSan whether or not CLSHADE_SANITIZE already asks for them.
 set(clshade_fuzz_sanitizers address,undefined)
 target_compile_options(clshade PRIVATE -fsanitize=fuzzer-no-link,${clshade_fuzz_sanitizers}
-  -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 
 foreach(name scene_json_fuzzer gbuffer_exr_fuzzer)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE clshade)
   target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${clshade_fuzz_sanitizers}
-    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -Wall -Wextra)
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -Wall -Wextra)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer,${clshade_fuzz_sanitizers})
 endforeach()
 

@@ -19,7 +19,7 @@ cxx=$(command -v clang++ || command -v clang++-14 || true)
 
 # The fuzzers need only the library: no tests, no tools.
 cmake -S "$repo" -B "$build_dir" -DCMAKE_CXX_COMPILER="$cxx" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCLSHADE_FUZZ=ON -DCLSHADE_BUILD_TESTS=OFF -DCLSHADE_BUILD_TOOLS=OFF
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_FUZZ=ON -DCLSHADE_BUILD_TESTS=OFF -DCLSHADE_BUILD_TOOLS=OFF
 cmake --build "$build_dir" --parallel "$(nproc)" --target scene_json_fuzzer gbuffer_exr_fuzzer
 
 # A small quarantine: the G-buffer fuzzer frees large buffers at a high rate, and freed memory

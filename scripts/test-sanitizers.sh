@@ -21,10 +21,11 @@ if [[ -z ${ASAN_SYMBOLIZER_PATH:-} ]] && command -v llvm-symbolizer-14 >/dev/nul
   export ASAN_SYMBOLIZER_PATH=$(command -v llvm-symbolizer-14)
 fi
 
-# -O1: most of the build's time goes to optimising the tests, and ASan reports read better; the
-# kernels run in the uninstrumented driver either way.
+# -O1 and line tables only (-g1): most of the build's time went to optimising the tests and
+# writing their debug information, and reports need only file:line. The kernels run in the
+# uninstrumented driver either way.
 cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined
 cmake --build "$build_dir" --parallel "$(nproc)"
 
 # The consumer tests build an outside, uninstrumented project against this instrumented
