@@ -312,6 +312,49 @@ TEST_F(GBufferExrHostile, AttributeLargerThanTheFileIsRejected) {
   EXPECT_TRUE(Contains(message, "header attribute 'capDate' declares 1835355412 bytes")) << message;
 }
 
+// Found by the fuzzer: OpenEXR reads a channel list up to its empty name, not its declared size,
+// and a fixed-size attribute by its type, so a wrong size put the file's real attributes out of
+// step with the ones checked here; the next "attribute" OpenEXR read then declared 1.7 GB.
+TEST_F(GBufferExrHostile, ChannelListRunningPastItsSizeIsRejected) {
+  const std::string bytes = Exr{}.bytes();
+  const std::size_t at = bytes.find(std::string("channels") + '\0' + "chlist" + '\0') + 16;
+  std::int32_t size;
+  std::memcpy(&size, &bytes[at], sizeof size);
+  EXPECT_TRUE(Contains(load_error(with_attribute_size(bytes, "channels", size - 1)),
+                       "the channel list runs past its declared size"));
+  EXPECT_TRUE(Contains(load_error(with_attribute_size(bytes, "channels", size + 1)),
+                       "the channel list ends before its declared size"));
+}
+
+TEST_F(GBufferExrHostile, FixedSizeAttributeWithAnotherSizeIsRejected) {
+  const std::string message = load_error(with_attribute_size(Exr{}.bytes(), "dataWindow", 18));
+  EXPECT_TRUE(Contains(message,
+                       "header attribute 'dataWindow' of type box2i declares 18 bytes "
+                       "instead of 16"))
+      << message;
+}
+
+TEST_F(GBufferExrHostile, StringVectorWithAHugeStringIsRejected) {
+  Exr exr;
+  std::string value;
+  put32(value, 3);
+  value += "abc";
+  put32(value, 0x7ffffff0);
+  value += "x";
+  exr.extra_attributes.push_back(Exr::attribute("names", "stringvector", value));
+  EXPECT_TRUE(Contains(load_error(exr.bytes()), "a string vector holds a string of 2147483632"));
+}
+
+TEST_F(GBufferExrHostile, PreviewLargerThanItsAttributeIsRejected) {
+  Exr exr;
+  std::string value;
+  put32(value, 100000);
+  put32(value, 100000);
+  value += std::string(16, '\0');
+  exr.extra_attributes.push_back(Exr::attribute("preview", "preview", value));
+  EXPECT_TRUE(Contains(load_error(exr.bytes()), "a preview image of 100000x100000 pixels"));
+}
+
 TEST_F(GBufferExrHostile, NegativeAttributeSizeIsRejected) {
   const std::string message = load_error(with_attribute_size(Exr{}.bytes(), "lineOrder", -5));
   EXPECT_TRUE(Contains(message, "header attribute 'lineOrder' declares -5 bytes")) << message;

@@ -231,16 +231,62 @@ class ExrHeaderReader {
   std::uint64_t pos_ = 0;
 };
 
+// The bytes OpenEXR's reader takes for each fixed-size attribute type, whatever the attribute's
+// declared size says: a mismatch would put its reading and this one out of step.
+std::uint64_t fixed_size(const std::string& type) {
+  static const std::pair<const char*, std::uint64_t> kSizes[] = {
+      {"box2i", 16},      {"box2f", 16},   {"chromaticities", 32},
+      {"compression", 1}, {"double", 8},   {"envmap", 1},
+      {"float", 4},       {"int", 4},      {"keycode", 28},
+      {"lineOrder", 1},   {"m33f", 36},    {"m33d", 72},
+      {"m44f", 64},       {"m44d", 128},   {"rational", 8},
+      {"tiledesc", 9},    {"timecode", 8}, {"v2i", 8},
+      {"v2f", 8},         {"v2d", 16},     {"v3i", 12},
+      {"v3f", 12},        {"v3d", 24},     {"deepImageState", 1}};
+  for (const auto& [name, size] : kSizes) {
+    if (type == name) return size;
+  }
+  return 0;
+}
+
+// OpenEXR reads a channel list up to its empty name, not up to its declared size, so the
+// terminator must fall exactly at the declared end.
 void read_channel_list(ExrHeaderReader& r, std::uint64_t size, ExrPart& part) {
   const std::uint64_t end = r.remaining() - size;
-  while (r.remaining() > end) {
+  for (;;) {
+    if (r.remaining() <= end) r.fail("the channel list runs past its declared size");
     if (r.name().empty()) break;
+    if (r.remaining() < end + 16) r.fail("the channel list runs past its declared size");
     const std::int32_t type = r.i32();  // 0 uint, 1 half, 2 float
     r.skip(4 + 4 + 4);                  // pLinear and reserved, x and y sampling
     part.pixel_bytes += type == 1 ? 2 : 4;
     ++part.channels;
   }
-  if (r.remaining() != end) r.fail("the channel list does not match its declared size");
+  if (r.remaining() != end) r.fail("the channel list ends before its declared size");
+}
+
+// OpenEXR sizes each string of a string vector, and a preview's pixels, from their own fields.
+void check_string_vector(ExrHeaderReader& r, std::uint64_t size) {
+  const std::uint64_t end = r.remaining() - size;
+  while (r.remaining() > end) {
+    if (r.remaining() < end + 4) r.fail("a string vector runs past its declared size");
+    const std::int32_t length = r.i32();
+    if (length < 0 || static_cast<std::uint64_t>(length) > r.remaining() - end) {
+      r.fail("a string vector holds a string of " + std::to_string(length) +
+             " bytes, more than its attribute has left");
+    }
+    r.skip(static_cast<std::uint64_t>(length));
+  }
+}
+
+void check_preview(ExrHeaderReader& r, std::uint64_t size) {
+  if (size < 8) r.fail("a preview image attribute is shorter than its size fields");
+  const std::uint64_t w = r.u32(), h = r.u32();
+  if (saturating_mul(saturating_mul(w, h), 4) != size - 8) {
+    r.fail("a preview image of " + std::to_string(w) + "x" + std::to_string(h) +
+           " pixels does not match its attribute's " + std::to_string(size) + " bytes");
+  }
+  r.skip(size - 8);
 }
 
 // OpenEXR allocates from the header before it reads any pixel: each attribute's declared size,
@@ -274,24 +320,37 @@ void screen_exr_header(const std::string& path) {
       if (name.empty()) break;
       const std::string type = r.name();
       const std::int32_t size = r.i32();
+      std::string shown = name;  // messages must stay printable whatever the file holds
+      for (char& c : shown) c = c >= 0x20 && c < 0x7f ? c : '?';
       if (size < 0 || static_cast<std::uint64_t>(size) > r.remaining()) {
-        std::string shown = name;  // the message must stay printable whatever the file holds
-        for (char& c : shown) c = c >= 0x20 && c < 0x7f ? c : '?';
         r.fail("header attribute '" + shown + "' declares " + std::to_string(size) +
                " bytes, but only " + std::to_string(r.remaining()) +
                " follow it; the file is truncated or its header is damaged");
       }
       const std::uint64_t n = static_cast<std::uint64_t>(size);
-      if (name == "dataWindow" && type == "box2i" && n == 16) {
+      const std::uint64_t fixed = fixed_size(type);
+      if (fixed != 0 && n != fixed) {
+        r.fail("header attribute '" + shown + "' of type " + type + " declares " +
+               std::to_string(n) + " bytes instead of " + std::to_string(fixed) +
+               "; the header is damaged");
+      }
+      if (name == "dataWindow" && type == "box2i") {
         const std::int64_t x0 = r.i32(), y0 = r.i32(), x1 = r.i32(), y1 = r.i32();
         part.has_window = true;
         part.width = x1 - x0 + 1;
         part.height = y1 - y0 + 1;
-      } else if (name == "channels" && type == "chlist") {
-        read_channel_list(r, n, part);
-      } else if (name == "compression" && type == "compression" && n == 1) {
+      } else if (type == "chlist") {
+        ExrPart other;  // a channel list under another name is read just the same
+        read_channel_list(r, n, name == "channels" ? part : other);
+      } else if (type == "stringvector") {
+        check_string_vector(r, n);
+      } else if (type == "preview") {
+        check_preview(r, n);
+      } else if (type == "floatvector" && n % 4 != 0) {
+        r.fail("a float vector attribute of " + std::to_string(n) + " bytes");
+      } else if (name == "compression" && type == "compression") {
         part.compression = r.u8();
-      } else if (name == "tiles" && type == "tiledesc" && n == 9) {
+      } else if (name == "tiles" && type == "tiledesc") {
         part.tiled = true;
         part.tile_width = r.u32();
         part.tile_height = r.u32();
