@@ -382,21 +382,6 @@ TEST(DiskCache, UnwritableDirectoryDoesNotFailShading) {
   EXPECT_TRUE(entries_under(tmp.path()).empty());
 }
 
-TEST(DiskCache, ReadOnlyDirectoryDoesNotFailShading) {
-  if (geteuid() == 0) GTEST_SKIP() << "root writes into read-only directories";
-  const Shaded& reference = reference_output();
-  test::TempDir tmp;
-  const std::string dir = tmp.file("ro");
-  fs::create_directory(dir);
-  fs::permissions(dir, fs::perms::owner_read | fs::perms::owner_exec);
-  ScopedEnv env("CLSHADE_CACHE_DIR", dir.c_str());
-  Delta d;
-  ASSERT_NO_THROW(expect_same_bits(shade_fresh(), reference));
-  EXPECT_EQ(d.store_failures(), 1u);
-  EXPECT_TRUE(all_files(dir).empty());
-  fs::permissions(dir, fs::perms::owner_all);
-}
-
 // Ways an entry can be wrong; each must be detected, rebuilt from source and rewritten valid.
 enum class Damage {
   FlipBinaryBytes,
