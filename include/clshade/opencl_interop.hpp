@@ -2,7 +2,9 @@
 // stay on the device. This is the only public header that needs the OpenCL headers.
 #pragma once
 
-#define CL_TARGET_OPENCL_VERSION 120
+#ifndef CL_TARGET_OPENCL_VERSION
+#define CL_TARGET_OPENCL_VERSION 120  // clshade needs OpenCL 1.2 only
+#endif
 #include <CL/cl.h>
 
 #include <cstddef>
