@@ -25,24 +25,24 @@ typedef std::uint32_t clshade_u32;
  *   cos_cutoff  spot: cos(cutoff), exactly 0 at 90 and 1 at 0 degrees
  *   has_cone  spot: 1 when cutoff < 180, 0 when the cone is off (spot factor 1)
  *   has_ambient  1 when the light's own ambient colour is not zero */
-#define CLSHADE_DEFINE_LIGHT(NAME, REAL)                                                      \
-  typedef struct {                                                                           \
-    REAL pos_x, pos_y, pos_z, cos_cutoff;                                                    \
-    REAL dir_x, dir_y, dir_z, spot_exponent;                                                 \
-    REAL color_r, color_g, color_b, att_c;                                                   \
-    REAL ambient_r, ambient_g, ambient_b, att_l;                                             \
-    REAL att_q, reserved0, reserved1, reserved2;                                             \
-    clshade_u32 type, has_cone, has_ambient, reserved4;                                        \
-    clshade_u32 reserved5, reserved6, reserved7, reserved8;                                  \
+#define CLSHADE_DEFINE_LIGHT(NAME, REAL)                    \
+  typedef struct {                                          \
+    REAL pos_x, pos_y, pos_z, cos_cutoff;                   \
+    REAL dir_x, dir_y, dir_z, spot_exponent;                \
+    REAL color_r, color_g, color_b, att_c;                  \
+    REAL ambient_r, ambient_g, ambient_b, att_l;            \
+    REAL att_q, reserved0, reserved1, reserved2;            \
+    clshade_u32 type, has_cone, has_ambient, reserved4;     \
+    clshade_u32 reserved5, reserved6, reserved7, reserved8; \
   } NAME
 
 /* One material. */
-#define CLSHADE_DEFINE_MATERIAL(NAME, REAL)                                                   \
-  typedef struct {                                                                           \
-    REAL ambient_r, ambient_g, ambient_b, shininess;                                         \
-    REAL diffuse_r, diffuse_g, diffuse_b, reserved0;                                         \
-    REAL specular_r, specular_g, specular_b, reserved1;                                      \
-    REAL emission_r, emission_g, emission_b, reserved2;                                      \
+#define CLSHADE_DEFINE_MATERIAL(NAME, REAL)             \
+  typedef struct {                                      \
+    REAL ambient_r, ambient_g, ambient_b, shininess;    \
+    REAL diffuse_r, diffuse_g, diffuse_b, reserved0;    \
+    REAL specular_r, specular_g, specular_b, reserved1; \
+    REAL emission_r, emission_g, emission_b, reserved2; \
   } NAME
 
 CLSHADE_DEFINE_LIGHT(clshade_light_f32, float);
@@ -53,10 +53,10 @@ CLSHADE_DEFINE_MATERIAL(clshade_material_f64, double);
 #endif
 
 /* Values that are the same for every sample, passed by value to the kernels. */
-#define CLSHADE_DEFINE_FRAME(NAME, REAL)                                                      \
-  typedef struct {                                                                           \
-    REAL eye_x, eye_y, eye_z, reserved0;                                                     \
-    REAL global_ambient_r, global_ambient_g, global_ambient_b, reserved1;                    \
+#define CLSHADE_DEFINE_FRAME(NAME, REAL)                                  \
+  typedef struct {                                                        \
+    REAL eye_x, eye_y, eye_z, reserved0;                                  \
+    REAL global_ambient_r, global_ambient_g, global_ambient_b, reserved1; \
   } NAME
 
 CLSHADE_DEFINE_FRAME(clshade_frame_f32, float);

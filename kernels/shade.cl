@@ -31,14 +31,14 @@
 #define CLSHADE_POW_INTEGER 1u /* every shininess is an integer <= 256: never exp2/log2 */
 
 /* x^n lane by lane, for integer exponents n <= 256 that differ between lanes. */
-#define CLSHADE_POWI_LANES(result, x, n)                  \
-  do {                                                    \
-    realv b_ = (x);                                       \
-    (result) = (realv)(REAL)1;                            \
-    for (uint bit_ = 1u; bit_ <= 256u; bit_ <<= 1) {      \
-      (result) = (((n) & bit_) != 0u) ? (result) * b_ : (result); \
-      b_ *= b_;                                           \
-    }                                                     \
+#define CLSHADE_POWI_LANES(result, x, n)                      \
+  do {                                                        \
+    realv b_ = (x);                                           \
+    (result) = (realv)(REAL)1;                                \
+    for (uint bit_ = 1u; bit_ <= 256u; bit_ <<= 1) {          \
+      (result) = (((n)&bit_) != 0u) ? (result)*b_ : (result); \
+      b_ *= b_;                                               \
+    }                                                         \
   } while (0)
 
 /* Attenuation forms of a light group: 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN)

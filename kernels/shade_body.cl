@@ -23,25 +23,25 @@
 
 /* Writes three realv channels to an interleaved RGB array at samples s .. s + W - 1, converted
  * to the storage type first (half storage: whole vectors at a time). */
-#define CLSHADE_STORE_RGB(out, s, vr, vg, vb)          \
-  do {                                                 \
-    OUT_T r_[W], g_[W], b_[W];                         \
-    STORE_OUTV(TO_OUT(vr), r_);                        \
-    STORE_OUTV(TO_OUT(vg), g_);                        \
-    STORE_OUTV(TO_OUT(vb), b_);                        \
-    for (int j_ = 0; j_ < W; ++j_) {                   \
-      (out)[3 * ((s) + j_) + 0] = r_[j_];              \
-      (out)[3 * ((s) + j_) + 1] = g_[j_];              \
-      (out)[3 * ((s) + j_) + 2] = b_[j_];              \
-    }                                                  \
+#define CLSHADE_STORE_RGB(out, s, vr, vg, vb) \
+  do {                                        \
+    OUT_T r_[W], g_[W], b_[W];                \
+    STORE_OUTV(TO_OUT(vr), r_);               \
+    STORE_OUTV(TO_OUT(vg), g_);               \
+    STORE_OUTV(TO_OUT(vb), b_);               \
+    for (int j_ = 0; j_ < W; ++j_) {          \
+      (out)[3 * ((s) + j_) + 0] = r_[j_];     \
+      (out)[3 * ((s) + j_) + 1] = g_[j_];     \
+      (out)[3 * ((s) + j_) + 2] = b_[j_];     \
+    }                                         \
   } while (0)
 
 /* What the light loop needs to know about the W samples of this work-item. */
 typedef struct {
-  realv vx, vy, vz;        /* position */
-  realv nx, ny, nz;        /* unit normal, or 0 */
-  realv ex, ey, ez;        /* unit direction to the eye, or 0 */
-  realv n_dot_e, e_dot_e;  /* e.e is 1, or 0 for an eye at the sample */
+  realv vx, vy, vz;       /* position */
+  realv nx, ny, nz;       /* unit normal, or 0 */
+  realv ex, ey, ez;       /* unit direction to the eye, or 0 */
+  realv n_dot_e, e_dot_e; /* e.e is 1, or 0 for an eye at the sample */
   realv shininess;
   uint int_shininess; /* the shininess when it is the same integer <= 256 in every lane */
   uintv shininess_u;  /* per lane, when every material's shininess is an integer <= 256 */
@@ -288,26 +288,28 @@ __kernel void KERNEL_NAME(
   (void)light_count;
   (void)flags;
   /* One loop per group of lights, in the order the host packed them (host/lib/features.cpp). */
-#define CLSHADE_GROUP(count, offset, kind, form, cone)                                        \
-  for (uint li = (offset); li < (offset) + (count); ++li)                                      \
-    CLSHADE_FN(add_light)(lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, \
-                          &acc);
+#define CLSHADE_GROUP(count, offset, kind, form, cone)    \
+  for (uint li = (offset); li < (offset) + (count); ++li) \
+    CLSHADE_FN(add_light)                                 \
+    (lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, &acc);
   CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
 #undef CLSHADE_GROUP
 #else
   /* Generic: the kind and the cone come from each light, the rest from the flags. */
-  const uint spec = (flags & CLSHADE_FLAG_SPECULAR) == 0u  ? CLSHADE_SPEC_NONE
-                    : (flags & CLSHADE_FLAG_BLINN) != 0u ? CLSHADE_SPEC_BLINN
+  const uint spec = (flags & CLSHADE_FLAG_SPECULAR) == 0u ? CLSHADE_SPEC_NONE
+                    : (flags & CLSHADE_FLAG_BLINN) != 0u  ? CLSHADE_SPEC_BLINN
                                                           : CLSHADE_SPEC_PHONG;
   for (uint li = 0; li < light_count; ++li) {
     const uint kind = lights[li].type;
     const int cone = lights[li].has_cone != 0u;
     if (kind == CLSHADE_LIGHT_DIRECTIONAL) {
-      CLSHADE_FN(add_light)(lights + li, CLSHADE_LIGHT_DIRECTIONAL, CLSHADE_ATT_GENERAL, 0, spec,
-                            CLSHADE_POW_ANY, &smp, &acc);
+      CLSHADE_FN(add_light)
+      (lights + li, CLSHADE_LIGHT_DIRECTIONAL, CLSHADE_ATT_GENERAL, 0, spec, CLSHADE_POW_ANY, &smp,
+       &acc);
     } else {
-      CLSHADE_FN(add_light)(lights + li, CLSHADE_LIGHT_POINT, CLSHADE_ATT_GENERAL, cone, spec,
-                            CLSHADE_POW_ANY, &smp, &acc);
+      CLSHADE_FN(add_light)
+      (lights + li, CLSHADE_LIGHT_POINT, CLSHADE_ATT_GENERAL, cone, spec, CLSHADE_POW_ANY, &smp,
+       &acc);
     }
   }
 #endif

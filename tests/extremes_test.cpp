@@ -45,7 +45,6 @@ std::string mode_name(const testing::TestParamInfo<Mode>& info) {
          (info.param.half ? "_half" : "") + (info.param.specialise ? "" : "_generic");
 }
 
-
 // Every precision and shape, with both kernels; half storage with the float precisions when
 // `half_too`; only those modes for which `keep` holds.
 template <typename Keep>

@@ -19,8 +19,8 @@ __kernel void shade_naive(__global const float* px, __global const float* py,
                           __global const float* ny, __global const float* nz, const uint count,
                           const uint light_count, __global const naive_light* lights,
                           const float4 eye, const float4 global_ambient, const float4 ka,
-                          const float4 kd, const float4 ks, const float4 ke,
-                          const float shininess, const uint blinn, __global float* rgb) {
+                          const float4 kd, const float4 ks, const float4 ke, const float shininess,
+                          const uint blinn, __global float* rgb) {
   const size_t i = get_global_id(0);
   if (i >= count) return;
   const float3 v = (float3)(px[i], py[i], pz[i]);

@@ -68,9 +68,9 @@ struct ShadeOptions {
 struct ShadeStats {
   std::size_t samples = 0;
   std::size_t lights = 0;
-  double kernel_seconds = 0.0;        // device time of the shading kernels (event profiling)
-  double total_seconds = 0.0;         // wall time of shade(), transfers included
-  unsigned vector_width = 1;          // samples per work-item that were used
+  double kernel_seconds = 0.0;  // device time of the shading kernels (event profiling)
+  double total_seconds = 0.0;   // wall time of shade(), transfers included
+  unsigned vector_width = 1;    // samples per work-item that were used
   // Time to get the program: a build, a load from the on-disk cache (milliseconds), or 0 when
   // it was already in memory.
   double build_seconds = 0.0;

@@ -3,7 +3,6 @@
 // every value is finite and close to the reference.
 #include <clshade/clshade.hpp>
 #include <clshade/opencl_interop.hpp>
-
 #include <cmath>
 #include <cstdio>
 #include <exception>
@@ -66,7 +65,8 @@ int main() {
 
     int failures = 0;
     double lit = 0.0;
-    auto check = [&](const char* what, std::size_t i, const float* got, const clshade::DVec3& want) {
+    auto check = [&](const char* what, std::size_t i, const float* got,
+                     const clshade::DVec3& want) {
       for (int c = 0; c < 3; ++c) {
         const double g = got[3 * i + c], w = want[c];
         if (!std::isfinite(g) || std::fabs(g - w) > 1e-4 + 1e-4 * std::fabs(w)) {
@@ -76,8 +76,9 @@ int main() {
       }
     };
     for (std::size_t i = 0; i < n; ++i) {
-      const clshade::ReferenceSample ref = clshade::shade_reference_sample(
-          scene, {buffer.px[i], buffer.py[i], buffer.pz[i]}, {buffer.nx[i], buffer.ny[i], buffer.nz[i]}, 0);
+      const clshade::ReferenceSample ref =
+          clshade::shade_reference_sample(scene, {buffer.px[i], buffer.py[i], buffer.pz[i]},
+                                          {buffer.nx[i], buffer.ny[i], buffer.nz[i]}, 0);
       check("rgb", i, rgb.data(), ref.rgb);
       check("ambient", i, ambient.data(), ref.ambient);
       check("diffuse", i, diffuse.data(), ref.diffuse);
@@ -86,7 +87,9 @@ int main() {
     }
     // Guards against a scene (or reference) that shades everything black, which would pass.
     if (!(lit > 0.1)) {
-      std::fprintf(stderr, "the reference shades the samples black (sum %g); the check means nothing\n", lit);
+      std::fprintf(stderr,
+                   "the reference shades the samples black (sum %g); the check means nothing\n",
+                   lit);
       return 1;
     }
     if (failures != 0) {
