@@ -288,10 +288,9 @@ __kernel void KERNEL_NAME(
   (void)light_count;
   (void)flags;
   /* One loop per group of lights, in the order the host packed them (host/lib/features.cpp). */
-#define CLSHADE_GROUP(count, offset, kind, form, cone)    \
-  for (uint li = (offset); li < (offset) + (count); ++li) \
-    CLSHADE_FN(add_light)                                 \
-    (lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, &acc);
+#define CLSHADE_GROUP(count, offset, kind, form, cone)                          \
+  for (uint li = (offset); li < (offset) + (count); ++li) CLSHADE_FN(add_light) \
+  (lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, &acc);
   CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
 #undef CLSHADE_GROUP
 #else
