@@ -16,16 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string output;
-};
-
-CliRun clshade_cli(const std::string& args, const std::string& env = "") {
-  CliRun r;
-  r.code = test::run_command(env + " " + CLSHADE_CLI_PATH + " " + args, &r.output);
-  return r;
-}
+using test::CliRun;
 
 struct Image {
   int width = 0, height = 0, channels = 0;
@@ -76,7 +67,7 @@ struct ShadeInputs {
 TEST(CliRender, WritesAPngOfTheRequestedSizeWithLitSpheresAndABlackSky) {
   test::TempDir dir;
   const std::string out = dir.file("r.png");
-  CliRun r = clshade_cli("render --out " + out + " --width 160 --height 120");
+  CliRun r = test::run_cli("render --out " + out + " --width 160 --height 120");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("device:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("samples:     19200"), std::string::npos) << r.output;
@@ -99,7 +90,7 @@ TEST(CliRender, WritesAPngOfTheRequestedSizeWithLitSpheresAndABlackSky) {
 TEST(CliRender, WritesALinearExrWithAovsThatSumToTheBeauty) {
   test::TempDir dir;
   const std::string out = dir.file("r.exr");
-  CliRun r = clshade_cli("render --out " + out + " --width 64 --height 48 --aovs");
+  CliRun r = test::run_cli("render --out " + out + " --width 64 --height 48 --aovs");
   ASSERT_EQ(r.code, 0) << r.output;
   Image img = read_image(out);
   ASSERT_EQ(img.channels, 12);
@@ -128,8 +119,8 @@ TEST(CliRender, WritesALinearExrWithAovsThatSumToTheBeauty) {
 TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   ShadeInputs in;
   const std::string out = in.dir.file("s.exr");
-  CliRun r = clshade_cli("shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " +
-                         out + " --aovs");
+  CliRun r = test::run_cli("shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " +
+                           out + " --aovs");
   ASSERT_EQ(r.code, 0) << r.output;
   Image img = read_image(out);
   ASSERT_EQ(img.width, 48);
@@ -156,7 +147,7 @@ TEST(CliShade, WritesAnSrgbPng) {
   ShadeInputs in;
   const std::string out = in.dir.file("s.png");
   CliRun r =
-      clshade_cli("shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " + out);
+      test::run_cli("shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " + out);
   ASSERT_EQ(r.code, 0) << r.output;
   Image img = read_image(out);
   EXPECT_EQ(img.width, 48);
@@ -166,7 +157,7 @@ TEST(CliShade, WritesAnSrgbPng) {
 // Bad input: exit code 2, a message naming the problem, and no output file.
 void expect_bad_input(const std::string& args, const std::string& out, const std::string& fragment,
                       int code = 2) {
-  CliRun r = clshade_cli(args);
+  CliRun r = test::run_cli(args);
   EXPECT_EQ(r.code, code) << r.output;
   EXPECT_NE(r.output.find(fragment), std::string::npos) << "missing '" << fragment << "' in:\n"
                                                         << r.output;
@@ -240,8 +231,8 @@ TEST(CliBadInput, UnsupportedOutputFormat) {
 }
 
 TEST(CliUsage, BadUsageExitsWithTwo) {
-  EXPECT_EQ(clshade_cli("").code, 2);
-  EXPECT_EQ(clshade_cli("frobnicate").code, 2);
+  EXPECT_EQ(test::run_cli("").code, 2);
+  EXPECT_EQ(test::run_cli("frobnicate").code, 2);
   expect_bad_input("render --widht 8", "", "unknown option '--widht'");
   expect_bad_input("render --width", "", "--width needs a value");
   expect_bad_input("render --width 0", "", "--width must be an integer");
@@ -251,17 +242,17 @@ TEST(CliUsage, BadUsageExitsWithTwo) {
 
 TEST(CliUsage, HelpOnEverySubcommand) {
   for (std::string cmd : {"render", "shade", "devices"}) {
-    CliRun r = clshade_cli(cmd + " --help");
+    CliRun r = test::run_cli(cmd + " --help");
     EXPECT_EQ(r.code, 0) << cmd;
     EXPECT_NE(r.output.find("usage: clshade " + cmd), std::string::npos) << r.output;
   }
-  CliRun r = clshade_cli("--help");
+  CliRun r = test::run_cli("--help");
   EXPECT_EQ(r.code, 0);
   EXPECT_NE(r.output.find("render"), std::string::npos);
 }
 
 TEST(CliDevices, ListsDevicesAndMarksTheDefault) {
-  CliRun r = clshade_cli("devices");
+  CliRun r = test::run_cli("devices");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("platform 0:"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("  * "), std::string::npos) << r.output;
@@ -273,7 +264,7 @@ TEST(CliDevices, UnknownDeviceIsARuntimeFailureThatListsTheDevices) {
   std::string out = dir.file("o.png");
   expect_bad_input("render --width 8 --height 8 --device no-such-device --out " + out, out,
                    "no OpenCL device matches 'no-such-device'", 1);
-  CliRun r = clshade_cli("render --width 8 --height 8 --out " + out, "CLSHADE_DEVICE=9:9");
+  CliRun r = test::run_cli("render --width 8 --height 8 --out " + out, "CLSHADE_DEVICE=9:9");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("CLSHADE_DEVICE"), std::string::npos) << r.output;
 }
@@ -281,8 +272,8 @@ TEST(CliDevices, UnknownDeviceIsARuntimeFailureThatListsTheDevices) {
 TEST(CliDevices, NoOpenClPlatformSaysHowToInstallPocl) {
   // An empty vendor directory makes the ICD loader find no platform at all.
   test::TempDir dir;
-  CliRun r =
-      clshade_cli("devices", "OCL_ICD_VENDORS=" + dir.path() + " OPENCL_VENDOR_PATH=" + dir.path());
+  CliRun r = test::run_cli("devices",
+                           "OCL_ICD_VENDORS=" + dir.path() + " OPENCL_VENDOR_PATH=" + dir.path());
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_NE(r.output.find("pocl-opencl-icd"), std::string::npos) << r.output;
 }

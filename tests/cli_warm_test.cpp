@@ -16,16 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct CliRun {
-  int code;
-  std::string output;
-};
-
-CliRun clshade_cli(const std::string& args, const std::string& env = "") {
-  CliRun r;
-  r.code = test::run_command(env + " " + CLSHADE_CLI_PATH + " " + args, &r.output);
-  return r;
-}
+using test::CliRun;
 
 std::vector<fs::path> files_in(const std::string& dir) {
   std::vector<fs::path> out;
@@ -51,7 +42,7 @@ struct WarmSetup {
 
 TEST(CliWarm, BuildsThenAFollowingRunReportsACacheHit) {
   WarmSetup s;
-  CliRun first = clshade_cli("warm --scene " + s.scene, s.env);
+  CliRun first = test::run_cli("warm --scene " + s.scene, s.env);
   ASSERT_EQ(first.code, 0) << first.output;
   EXPECT_TRUE(contains(first.output, "cache:   " + s.cache)) << first.output;
   EXPECT_TRUE(contains(first.output, "precise/auto")) << first.output;
@@ -62,7 +53,7 @@ TEST(CliWarm, BuildsThenAFollowingRunReportsACacheHit) {
   ASSERT_EQ(entries.size(), 1u);
   EXPECT_EQ(entries[0].extension(), ".clprog");
 
-  CliRun second = clshade_cli("warm --scene " + s.scene, s.env);
+  CliRun second = test::run_cli("warm --scene " + s.scene, s.env);
   ASSERT_EQ(second.code, 0) << second.output;
   EXPECT_TRUE(contains(second.output, "cache hit (disk)")) << second.output;
   EXPECT_FALSE(contains(second.output, "built from source")) << second.output;
@@ -72,14 +63,14 @@ TEST(CliWarm, BuildsThenAFollowingRunReportsACacheHit) {
 
 TEST(CliWarm, ShadeLoadsTheProgramWarmStored) {
   WarmSetup s;
-  ASSERT_EQ(clshade_cli("warm --scene " + s.scene, s.env).code, 0);
+  ASSERT_EQ(test::run_cli("warm --scene " + s.scene, s.env).code, 0);
   const auto entries = files_in(s.cache);
   ASSERT_EQ(entries.size(), 1u);
   const auto stamp = fs::last_write_time(entries[0]);
   GBuffer g = render_demo_gbuffer(24, 16, embedded_scene("default").eye());
   const std::string gbuffer = s.dir.file("g.exr");
   save_gbuffer_exr(gbuffer, g);
-  CliRun shade = clshade_cli(
+  CliRun shade = test::run_cli(
       "shade --scene " + s.scene + " --gbuffer " + gbuffer + " --out " + s.dir.file("o.exr"),
       s.env);
   ASSERT_EQ(shade.code, 0) << shade.output;
@@ -92,7 +83,7 @@ TEST(CliWarm, AllPrecisionsGiveOneProgramEach) {
   WarmSetup s;
   const bool fp64 = Context().device().has_fp64;
   const std::size_t n = fp64 ? 3 : 2;
-  CliRun all = clshade_cli("warm --scene " + s.scene + " --precision all", s.env);
+  CliRun all = test::run_cli("warm --scene " + s.scene + " --precision all", s.env);
   ASSERT_EQ(all.code, 0) << all.output;
   const std::string summary = "warm: " + std::to_string(n) + " programs, ";
   EXPECT_TRUE(contains(all.output, summary + std::to_string(n) + " built, 0 cache hits"))
@@ -102,29 +93,29 @@ TEST(CliWarm, AllPrecisionsGiveOneProgramEach) {
   EXPECT_EQ(files_in(s.cache).size(), n);
 
   // Half storage is a program of its own for each float precision, and never 'reference'.
-  CliRun half = clshade_cli("warm --scene " + s.scene + " --precision all --half", s.env);
+  CliRun half = test::run_cli("warm --scene " + s.scene + " --precision all --half", s.env);
   ASSERT_EQ(half.code, 0) << half.output;
   EXPECT_TRUE(contains(half.output, "warm: 2 programs, 2 built, 0 cache hits")) << half.output;
   EXPECT_TRUE(contains(half.output, "precise/auto+half")) << half.output;
   EXPECT_FALSE(contains(half.output, "reference")) << half.output;
   EXPECT_EQ(files_in(s.cache).size(), n + 2);
 
-  CliRun again = clshade_cli("warm --scene " + s.scene + " --precision fast --half", s.env);
+  CliRun again = test::run_cli("warm --scene " + s.scene + " --precision fast --half", s.env);
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_TRUE(contains(again.output, "warm: 1 programs, 0 built, 1 cache hits")) << again.output;
 }
 
 TEST(CliWarm, AnInvalidEntryIsRebuiltAndReplaced) {
   WarmSetup s;
-  ASSERT_EQ(clshade_cli("warm --scene " + s.scene, s.env).code, 0);
+  ASSERT_EQ(test::run_cli("warm --scene " + s.scene, s.env).code, 0);
   const auto entries = files_in(s.cache);
   ASSERT_EQ(entries.size(), 1u);
   std::ofstream(entries[0], std::ios::trunc) << "not a program";
-  CliRun r = clshade_cli("warm --scene " + s.scene, s.env);
+  CliRun r = test::run_cli("warm --scene " + s.scene, s.env);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "(the cache entry was invalid)")) << r.output;
   EXPECT_TRUE(contains(r.output, "warm: 1 programs, 1 built, 0 cache hits")) << r.output;
-  CliRun after = clshade_cli("warm --scene " + s.scene, s.env);
+  CliRun after = test::run_cli("warm --scene " + s.scene, s.env);
   EXPECT_TRUE(contains(after.output, "warm: 1 programs, 0 built, 1 cache hits")) << after.output;
 }
 
@@ -140,7 +131,7 @@ TEST(CliWarm, TwoProcessesWarmingTogetherLeaveValidEntries) {
   const auto entries = files_in(s.cache);
   EXPECT_EQ(entries.size(), n) << "temporary files left behind, or entries missing";
   for (const auto& e : entries) EXPECT_EQ(e.extension(), ".clprog") << e;
-  CliRun after = clshade_cli("warm --scene " + s.scene + " --precision all", s.env);
+  CliRun after = test::run_cli("warm --scene " + s.scene + " --precision all", s.env);
   ASSERT_EQ(after.code, 0) << after.output;
   EXPECT_TRUE(contains(after.output, "0 built, " + std::to_string(n) + " cache hits"))
       << after.output;
@@ -151,7 +142,7 @@ TEST(CliWarm, OffBuildsButWritesNothing) {
   const std::string home = s.dir.file("home");
   const std::string env =
       "CLSHADE_CACHE_DIR=off XDG_CACHE_HOME=" + s.dir.file("xdg") + " HOME=" + home;
-  CliRun r = clshade_cli("warm --scene " + s.scene, env);
+  CliRun r = test::run_cli("warm --scene " + s.scene, env);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "cache:   off (CLSHADE_CACHE_DIR=off)")) << r.output;
   EXPECT_TRUE(contains(r.output, "warm: 1 programs, 1 built, 0 cache hits")) << r.output;
@@ -166,14 +157,14 @@ TEST(CliWarm, AnUnwritableCacheIsARuntimeFailure) {
   WarmSetup s;
   std::ofstream(s.dir.file("file")) << "x";
   CliRun r =
-      clshade_cli("warm --scene " + s.scene, "CLSHADE_CACHE_DIR=" + s.dir.file("file/cache"));
+      test::run_cli("warm --scene " + s.scene, "CLSHADE_CACHE_DIR=" + s.dir.file("file/cache"));
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_TRUE(contains(r.output, "built from source")) << r.output;
   EXPECT_TRUE(contains(r.output, "NOT stored")) << r.output;
   EXPECT_TRUE(contains(r.output, "could not be stored in")) << r.output;
   // One warning line from the library, however many programs failed.
-  CliRun all = clshade_cli("warm --scene " + s.scene + " --precision all",
-                           "CLSHADE_CACHE_DIR=" + s.dir.file("file/cache"));
+  CliRun all = test::run_cli("warm --scene " + s.scene + " --precision all",
+                             "CLSHADE_CACHE_DIR=" + s.dir.file("file/cache"));
   EXPECT_EQ(all.code, 1) << all.output;
   std::size_t warnings = 0;
   for (std::size_t at = 0; (at = all.output.find("clshade: warning:", at)) != std::string::npos;
@@ -196,7 +187,7 @@ TEST(CliWarm, BadUsageAndBadInputExitWith2) {
       {"warm --scene " + s.dir.file("missing.json"), "missing.json"},
   };
   for (const Case& c : cases) {
-    CliRun r = clshade_cli(c.args, s.env);
+    CliRun r = test::run_cli(c.args, s.env);
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, c.message)) << c.args << "\n" << r.output;
   }
@@ -204,12 +195,12 @@ TEST(CliWarm, BadUsageAndBadInputExitWith2) {
 }
 
 TEST(CliWarm, HelpDescribesTheCommandAndTheCacheSettings) {
-  CliRun r = clshade_cli("warm --help");
+  CliRun r = test::run_cli("warm --help");
   EXPECT_EQ(r.code, 0);
   for (const char* part : {"usage: clshade warm --scene", "--precision", "all", "--half",
                            "CLSHADE_CACHE_DIR=off", "XDG_CACHE_HOME"})
     EXPECT_TRUE(contains(r.output, part)) << part << "\n" << r.output;
-  CliRun top = clshade_cli("--help");
+  CliRun top = test::run_cli("--help");
   EXPECT_TRUE(contains(top.output, "  warm ")) << top.output;
 }
 

@@ -16,6 +16,7 @@
 
 #include "clshade/errors.hpp"
 #include "clshade/image_io.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -23,24 +24,10 @@ namespace {
 
 class GBufferExrTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("clshade-gbuffer-exr-" + std::to_string(rd()) + "-" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
-    return names;
-  }
+  std::string path(const std::string& name) const { return dir_.file(name); }
+  std::vector<std::string> entries() const { return dir_.entries(); }
 
-  fs::path dir_;
+  clshade::test::TempDir dir_;
 };
 
 // The value written to channel c of pixel i by write_exr, distinct for every (i, c).

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "clshade/errors.hpp"
+#include "test_support.hpp"
 
 namespace fs = std::filesystem;
 
@@ -20,24 +21,10 @@ namespace {
 
 class ImageIoTest : public ::testing::Test {
  protected:
-  void SetUp() override {
-    std::random_device rd;
-    dir_ = fs::temp_directory_path() /
-           ("clshade-image-io-" + std::to_string(rd()) + "-" + std::to_string(rd()));
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path(const std::string& name) const { return (dir_ / name).string(); }
-  std::vector<std::string> entries() const {
-    std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
-    return names;
-  }
+  std::string path(const std::string& name) const { return dir_.file(name); }
+  std::vector<std::string> entries() const { return dir_.entries(); }
 
-  fs::path dir_;
+  clshade::test::TempDir dir_;
 };
 
 std::vector<float> ramp(int width, int height, float scale, float offset) {

@@ -164,6 +164,19 @@ TempDir::~TempDir() {
   std::filesystem::remove_all(path_, ec);
 }
 
+std::vector<std::string> TempDir::entries() const {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(path_))
+    names.push_back(e.path().filename().string());
+  return names;
+}
+
+CliRun run_cli(const std::string& args, const std::string& env) {
+  CliRun r;
+  r.code = run_command(env + " " + CLSHADE_CLI_PATH + " " + args, &r.output);
+  return r;
+}
+
 int run_command(const std::string& command, std::string* output) {
   std::string full = command + " 2>&1";
   FILE* pipe = popen(full.c_str(), "r");

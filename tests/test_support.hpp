@@ -46,6 +46,8 @@ class TempDir {
   ~TempDir();
   const std::string& path() const { return path_; }
   std::string file(const std::string& name) const { return path_ + "/" + name; }
+  // Names of the files now in the directory.
+  std::vector<std::string> entries() const;
 
  private:
   std::string path_;
@@ -53,5 +55,12 @@ class TempDir {
 
 // Runs a shell command, returning its exit status; stdout and stderr go to `output`.
 int run_command(const std::string& command, std::string* output = nullptr);
+
+// The clshade tool run with `args` (and `env` assignments before it): exit code and output.
+struct CliRun {
+  int code;
+  std::string output;
+};
+CliRun run_cli(const std::string& args, const std::string& env = "");
 
 }  // namespace clshade::test
