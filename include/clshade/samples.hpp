@@ -69,6 +69,10 @@ struct Outputs {
   float* ambient = nullptr;
   float* diffuse = nullptr;
   float* specular = nullptr;
+  // Optional: the number of lights evaluated for each sample, one value per sample (every
+  // light without culling; the sample's tile list with ShadeOptions::cull_threshold; 0 for
+  // masked-out and non-finite samples).
+  std::uint32_t* lights = nullptr;
   std::size_t size = 0;  // samples each array holds (each array is 3 * size floats)
   // Precision::Reference only: the full double-precision beauty, 3 doubles per sample.
   double* rgb_double = nullptr;

@@ -22,6 +22,10 @@ struct Light {
   Vec3 attenuation{0.0f, 0.0f, 1.0f};  // (k_c, k_l, k_q); point and spot lights
   float cutoff = 180.0f;               // spot cone half-angle in degrees: [0, 90], or 180 (no cone)
   float exponent = 0.0f;               // spot falloff exponent, >= 0
+  // Point and spot lights: > 0 multiplies the attenuation by the window
+  // clamp(1 - (d / range)^4, 0, 1)^2, which is exactly 0 at and beyond `range`, so culling the
+  // light there is exact. 0 (the default): no range, the plain model.
+  float range = 0.0f;
 };
 
 struct Material {

@@ -63,6 +63,23 @@ struct ShadeOptions {
   NonFinitePolicy nonfinite = NonFinitePolicy::Reject;
   OriginMode origin_mode = OriginMode::None;
   std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
+
+  // Light culling (docs/CULLING.md). Negative (the default): every sample evaluates every
+  // light. T >= 0: samples are grouped into spatial tiles and each tile evaluates only its own
+  // list of lights. A light is left out of a tile when its `range` misses the tile (exact), and,
+  // for T > 0, when the summed upper bounds of the lights left out stay within T per colour
+  // channel, in output units. Every output channel then differs from the unculled result by at
+  // most T plus the precision mode's own bound. T = 0 leaves out only lights beyond their range;
+  // without ranges it is the unculled path, bit for bit.
+  double cull_threshold = -1.0;
+  // Samples per tile: a power of two in [16, 4096]; 0 picks 256.
+  unsigned cull_tile_size = 0;
+  // Samples form a row-major image of this width (a G-buffer): tiles are screen tiles. 0: an
+  // arbitrary sample set, tiled in Morton order of the positions.
+  std::size_t image_width = 0;
+  // Also bound each tile's normals by a cone, so lights behind every sample of a tile (and
+  // without an ambient colour) are left out, for T > 0.
+  bool cull_normal_cone = true;
 };
 
 struct ShadeStats {
@@ -75,6 +92,14 @@ struct ShadeStats {
   // it was already in memory.
   double build_seconds = 0.0;
   std::size_t nonfinite_samples = 0;  // samples shaded as 0 under NonFinitePolicy::ShadeAsZero
+
+  // Culling (ShadeOptions::cull_threshold >= 0); without it tiles is 0, cull_bound 0 and
+  // mean_lights the scene's light count.
+  std::size_t tiles = 0;             // tiles the shaded samples were grouped into
+  double mean_lights = 0.0;          // lights evaluated per shaded sample, on average
+  double cull_bound = 0.0;           // largest summed upper bound of the lights a tile left out,
+                                     // per colour channel (<= cull_threshold)
+  double cull_seconds = 0.0;         // tiling and light-list construction (in total_seconds)
 };
 
 class Shader {
