@@ -17,6 +17,7 @@ add_executable(clshade-bench
   modes.cpp
   machine.cpp
   specialisation.cpp
+  cull_compare.cpp
   opencl_util.cpp
   peers/host_scene.cpp
   peers/scalar.cpp
@@ -54,4 +55,9 @@ if(CLSHADE_BUILD_TESTS)
       -DUSER_CACHE=${CMAKE_CURRENT_BINARY_DIR}/specialisation_smoke_user_cache
       -P ${CMAKE_CURRENT_SOURCE_DIR}/specialisation_smoke_test.cmake)
   set_tests_properties(clshade_bench_specialisation_smoke PROPERTIES TIMEOUT 600)
+  add_test(NAME clshade_bench_cull_threshold_smoke
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/cull_threshold_smoke.json
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cull_threshold_smoke_test.cmake)
+  set_tests_properties(clshade_bench_cull_threshold_smoke PROPERTIES TIMEOUT 600)
 endif()

@@ -118,7 +118,8 @@ int run(const Options& opt, const std::string& cmdline) {
   const AccuracyChecker checker(reference.data(), reference.size());
 
   SharedOutputs outputs;
-  Workload w{scene, samples, peer_n, checker, opt.device, outputs};
+  Workload w{
+      scene, samples, peer_n, checker, opt.device, outputs, opt.cull_threshold, opt.cull_tile_size};
   struct Slot {
     std::unique_ptr<Measurement> m;
     Result failed;  // the row when preparing or running it failed
@@ -211,8 +212,11 @@ int run(const Options& opt, const std::string& cmdline) {
   progress.finish();
   const Roofline roof = roofline_from(rows);
 
-  for (Result& r : rows)
-    if (r.kind != "roofline") derive_rates(r, n, lights, fps, fpsl, roof);
+  for (Result& r : rows) {
+    if (r.kind == "roofline") continue;
+    derive_rates(r, n, lights, fps, fpsl, roof);
+    derive_cull_rates(r, n, lights);
+  }
   for (Result& r : rows) {
     if (!r.sample_lights_per_s) continue;
     for (const Result& p : rows) {
@@ -253,7 +257,26 @@ int run(const Options& opt, const std::string& cmdline) {
   h["reference_seconds"] = reference_seconds;
   h["reference_threads"] = ref_threads;
   h["openmp_threads"] = openmp_threads();
+  h["cull_threshold"] = opt.cull_threshold ? Json(*opt.cull_threshold) : Json(nullptr);
+  if (opt.cull_threshold) {
+    h["cull_tile_size"] = opt.cull_tile_size;
+    h["cull_rates"] =
+        "clshade rows are shaded culled at cull_threshold; their sample_lights_per_s is samples x "
+        "every light / median ShadeStats::total_seconds (whole Shader::shade calls, tiling and "
+        "light lists included), kernel_sample_lights_per_s the same over the median kernel "
+        "time; \"unculled\" holds the unculled run of the same row, measured in the same rounds; "
+        "gflops_per_s and percent_of_roofline are null for culled rows; the peers are unculled";
+  }
   info.targets = evaluate_targets(rows, opt, roof);
+  if (opt.cull_threshold) {
+    // The throughput targets are the unculled kernels'; a culled rate would meet them by
+    // skipping lights.
+    for (Target& t : info.targets) {
+      t.value.reset();
+      t.met.reset();
+      t.description += " (not with --cull-threshold)";
+    }
+  }
   h["run_seconds"] = seconds_since(t_start);
   h["load_average_start"] = load_start;
   h["load_average_end"] = load_average();

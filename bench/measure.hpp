@@ -7,6 +7,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,9 @@ namespace clshade::bench {
 struct SharedOutputs {
   std::vector<float> rgb_float;    // 3 per sample
   std::vector<double> rgb_double;  // 3 per sample
+  // With --cull-threshold: the unculled outputs the culled ones are compared with.
+  std::vector<float> unculled_float;
+  std::vector<double> unculled_double;
 };
 
 struct Workload {
@@ -35,6 +39,10 @@ struct Workload {
   const AccuracyChecker& checker;
   std::string device;  // selector, for the fresh Context of the warm-build measurement
   SharedOutputs& outputs;
+  // --cull-threshold: clshade's measurements shade culled at this threshold, and unculled in
+  // the same rounds.
+  std::optional<double> cull_threshold;
+  unsigned cull_tile_size = 0;
 };
 
 class Measurement {

@@ -4,6 +4,7 @@
 
 #include "clshade/shader.hpp"
 #include "cost_model.hpp"
+#include "cull_compare.hpp"
 #include "measure.hpp"
 #include "opencl_util.hpp"
 
@@ -27,6 +28,12 @@ class ClshadeMeasurement : public Measurement {
     options_.precision = mode.precision;
     options_.shape = shape;
     options_.half_storage = mode.half_storage;
+    if (w.cull_threshold) {
+      unculled_options_ = options_;
+      options_.cull_threshold = *w.cull_threshold;
+      options_.cull_tile_size = w.cull_tile_size;
+      exponent_ = largest_exponent(w.scene);
+    }
     r_.kind = "clshade";
     r_.precision = mode.name;
     r_.double_math = dbl_;
@@ -58,6 +65,7 @@ class ClshadeMeasurement : public Measurement {
       r_.build_seconds_cold = shader_.shade(w_.scene, probe_samples, probe, cold).build_seconds;
     }
     const ShadeStats first = shader_.shade(w_.scene, probe_samples, probe, options_);
+    if (unculled_options_) shader_.shade(w_.scene, probe_samples, probe, *unculled_options_);
     r_.vector_width = first.vector_width;
     r_.shape = first.vector_width > 1 ? "vector" : "scalar";
     if (primary_ && first.build_seconds == 0.0) {
@@ -76,23 +84,47 @@ class ClshadeMeasurement : public Measurement {
 
   void run(bool timed, bool last) override {
     const std::size_t n = w_.samples.count;
-    Outputs out;
-    out.size = n;
-    std::vector<float>& f = w_.outputs.rgb_float;
-    std::vector<double>& d = w_.outputs.rgb_double;
-    if (dbl_) {
-      d.resize(std::max(d.size(), 3 * n));
-      out.rgb_double = d.data();
+    Outputs out = outputs(w_.outputs.rgb_float, w_.outputs.rgb_double);
+    ShadeStats s;
+    if (!unculled_options_) {
+      s = shader_.shade(w_.scene, w_.samples.view(), out, options_);
     } else {
-      f.resize(std::max(f.size(), 3 * n));
-      out.rgb = f.data();
+      // Alternately first and second, so that neither always finds the caches the other left.
+      const Outputs uout = outputs(w_.outputs.unculled_float, w_.outputs.unculled_double);
+      ShadeStats u;
+      if (rounds_++ % 2 == 0) {
+        s = shader_.shade(w_.scene, w_.samples.view(), out, options_);
+        u = shader_.shade(w_.scene, w_.samples.view(), uout, *unculled_options_);
+      } else {
+        u = shader_.shade(w_.scene, w_.samples.view(), uout, *unculled_options_);
+        s = shader_.shade(w_.scene, w_.samples.view(), out, options_);
+      }
+      if (timed) {
+        cull_.push_back(s.cull_seconds);
+        unculled_kernel_.push_back(u.kernel_seconds);
+        unculled_total_.push_back(u.total_seconds);
+      }
+      CullFigures& c = r_.cull.emplace();
+      c.threshold = options_.cull_threshold;
+      c.tiles = s.tiles;
+      c.mean_lights = s.mean_lights;
+      c.bound = s.cull_bound;
+      c.unculled_mean_lights = u.mean_lights;
+      if (last) {
+        const std::size_t values = 3 * n;
+        c.diff = dbl_ ? compare_culled(out.rgb_double, uout.rgb_double, values, c.threshold,
+                                       options_.precision, false, exponent_)
+                      : compare_culled(out.rgb, uout.rgb, values, c.threshold, options_.precision,
+                                       options_.half_storage, exponent_);
+      }
     }
-    const ShadeStats s = shader_.shade(w_.scene, w_.samples.view(), out, options_);
     if (timed) {
       kernel_.push_back(s.kernel_seconds);
       total_.push_back(s.total_seconds);
     }
     if (!last) return;
+    const std::vector<float>& f = w_.outputs.rgb_float;
+    const std::vector<double>& d = w_.outputs.rgb_double;
     r_.accuracy = dbl_ ? w_.checker.compare(d.data(), 3 * n) : w_.checker.compare(f.data(), 3 * n);
     r_.accuracy_samples = n;
     r_.output_hash = dbl_ ? hash_bytes(d.data(), 3 * n * sizeof(double))
@@ -105,6 +137,11 @@ class ClshadeMeasurement : public Measurement {
       r.kernel = Summary::of(kernel_);
       r.end_to_end = Summary::of(total_);
     }
+    if (r.cull && !cull_.empty()) {
+      r.cull->cull_seconds = Summary::of(cull_);
+      r.cull->unculled_kernel = Summary::of(unculled_kernel_);
+      r.cull->unculled_end_to_end = Summary::of(unculled_total_);
+    }
     return r;
   }
 
@@ -116,6 +153,26 @@ class ClshadeMeasurement : public Measurement {
   bool dbl_ = false;
   Result r_;
   std::vector<double> kernel_, total_;
+  // --cull-threshold: the unculled options and runs beside the culled ones.
+  std::optional<ShadeOptions> unculled_options_;
+  double exponent_ = 0.0;
+  std::size_t rounds_ = 0;
+  std::vector<double> cull_, unculled_kernel_, unculled_total_;
+
+  // Output arrays of the mode's type over the whole sample set, in `f` or `d`.
+  Outputs outputs(std::vector<float>& f, std::vector<double>& d) const {
+    const std::size_t n = w_.samples.count;
+    Outputs out;
+    out.size = n;
+    if (dbl_) {
+      d.resize(std::max(d.size(), 3 * n));
+      out.rgb_double = d.data();
+    } else {
+      f.resize(std::max(f.size(), 3 * n));
+      out.rgb = f.data();
+    }
+    return out;
+  }
 };
 
 }  // namespace

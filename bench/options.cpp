@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <map>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 #include "cost_model.hpp"
 
@@ -53,13 +55,40 @@ std::vector<Mode> parse_modes(const std::string& list) {
   return out;
 }
 
+// "WxH", each side in [1, 16384].
+std::pair<int, int> parse_size(const std::string& name, const std::string& v) {
+  const auto x = v.find('x');
+  const std::string bad =
+      "--" + name + " must be WIDTHxHEIGHT, each in [1, 16384], got '" + v + "'";
+  if (x == std::string::npos) throw UsageError(bad);
+  try {
+    const auto w = parse_integer(name, v.substr(0, x), 1, 16384);
+    const auto h = parse_integer(name, v.substr(x + 1), 1, 16384);
+    return {static_cast<int>(w), static_cast<int>(h)};
+  } catch (const UsageError&) {
+    throw UsageError(bad);
+  }
+}
+
+std::vector<unsigned> parse_counts(const std::string& name, const std::string& list) {
+  std::vector<unsigned> out;
+  std::istringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ','))
+    out.push_back(static_cast<unsigned>(parse_integer(name, item, 1, 65536)));
+  if (out.empty()) throw UsageError("--" + name + " needs at least one count");
+  return out;
+}
+
 }  // namespace
 
 Options parse_options(const std::vector<std::string>& args) {
   Options o;
   o.modes = all_modes();
-  const std::vector<std::string> valued = {"samples",   "lights", "shininess",   "specular-model",
-                                           "precision", "device", "repetitions", "warmup"};
+  const std::vector<std::string> valued = {
+      "samples", "lights",      "shininess",     "specular-model", "precision",
+      "device",  "repetitions", "warmup",        "cull-threshold", "cull-tile-size",
+      "image",   "table-image", "target-lights", "light-counts"};
   std::map<std::string, std::string> values;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -83,6 +112,10 @@ Options parse_options(const std::vector<std::string>& args) {
       o.specialisation = true;
       continue;
     }
+    if (a == "--culling") {
+      o.culling = true;
+      continue;
+    }
     if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
     std::string name = a.substr(2), value;
     const auto eq = name.find('=');
@@ -101,6 +134,33 @@ Options parse_options(const std::vector<std::string>& args) {
     values[name] = value;
   }
   if (o.json && o.csv) throw UsageError("--json and --csv are exclusive");
+  if (o.specialisation && o.culling)
+    throw UsageError("--specialisation and --culling are exclusive");
+  if (values.count("cull-threshold") && (o.specialisation || o.culling))
+    throw UsageError(std::string("--cull-threshold does not combine with --") +
+                     (o.culling ? "culling, which sweeps its own thresholds"
+                                : "specialisation, whose families are measured unculled"));
+  if (!o.culling) {
+    for (const char* study_option : {"image", "table-image", "target-lights", "light-counts"}) {
+      if (values.count(study_option))
+        throw UsageError(std::string("--") + study_option + " only applies to --culling");
+    }
+  }
+  if (values.count("cull-tile-size") && !o.culling && !values.count("cull-threshold"))
+    throw UsageError("--cull-tile-size needs --cull-threshold or --culling");
+  if (o.culling) {
+    for (const char* scene_option : {"samples", "lights", "shininess", "specular-model"}) {
+      if (values.count(scene_option))
+        throw UsageError(std::string("--") + scene_option +
+                         " does not combine with --culling, which shades the demo G-buffer "
+                         "with its own lights (see --image, --target-lights, --light-counts)");
+    }
+    if (!values.count("precision")) o.modes = parse_modes("precise");
+    if (!values.count("repetitions")) o.repetitions = 3;
+    // Every configuration is built and first dispatched on a probe before the rounds, and one
+    // unculled frame of the largest set takes seconds: a warm-up round would only add minutes.
+    if (!values.count("warmup")) o.warmup = 0;
+  }
   if (o.specialisation) {
     for (const char* scene_option : {"lights", "shininess", "specular-model"}) {
       if (values.count(scene_option))
@@ -139,6 +199,33 @@ Options parse_options(const std::vector<std::string>& args) {
       throw UsageError("--specular-model must be phong or blinn, got '" + v + "'");
   }
   if (values.count("precision")) o.modes = parse_modes(values["precision"]);
+  if (o.culling && (o.modes.size() != 1 || o.modes[0].half_storage ||
+                    o.modes[0].precision == Precision::Reference))
+    throw UsageError("--culling measures one float mode: --precision precise or fast");
+  if (values.count("cull-threshold")) {
+    const std::string& v = values["cull-threshold"];
+    char* end = nullptr;
+    const double t = std::strtod(v.c_str(), &end);
+    if (v.empty() || *end != '\0' || !std::isfinite(t) || t < 0.0)
+      throw UsageError("--cull-threshold must be a finite number >= 0, got '" + v + "'");
+    o.cull_threshold = t;
+  }
+  if (values.count("cull-tile-size")) {
+    const long long t = parse_integer("cull-tile-size", values["cull-tile-size"], 0, 4096);
+    if (t != 0 && (t < 16 || (t & (t - 1)) != 0))
+      throw UsageError("--cull-tile-size must be 0 or a power of two in [16, 4096], got '" +
+                       values["cull-tile-size"] + "'");
+    o.cull_tile_size = static_cast<unsigned>(t);
+  }
+  if (values.count("image"))
+    std::tie(o.image_width, o.image_height) = parse_size("image", values["image"]);
+  if (values.count("table-image"))
+    std::tie(o.table_width, o.table_height) = parse_size("table-image", values["table-image"]);
+  if (values.count("target-lights"))
+    o.target_lights =
+        static_cast<unsigned>(parse_integer("target-lights", values["target-lights"], 128, 65536));
+  if (values.count("light-counts"))
+    o.light_counts = parse_counts("light-counts", values["light-counts"]);
   if (values.count("device")) o.device = values["device"];
   if (values.count("repetitions"))
     o.repetitions = static_cast<int>(parse_integer("repetitions", values["repetitions"], 1, 1000));
@@ -174,6 +261,26 @@ std::string usage_text() {
         "                         times and break-even frames (default 1048576 samples and\n"
         "                         precise only; --lights, --shininess, --specular-model do not\n"
         "                         apply; the disk cache is a temporary directory for the run)\n"
+        "  --cull-threshold T     shade every clshade measurement culled at T (finite, >= 0;\n"
+        "                         ShadeOptions::cull_threshold) and, in the same rounds,\n"
+        "                         unculled: each row carries both; rates are then whole\n"
+        "                         Shader::shade calls (light lists included), kernel-only\n"
+        "                         rates beside them; the peers stay unculled\n"
+        "  --cull-tile-size N     ShadeOptions::cull_tile_size for the culled runs (0: the\n"
+        "                         library's choice, else a power of two in [16, 4096])\n"
+        "  --culling              instead: the light-culling study on the demo G-buffer: the\n"
+        "                         target (--target-lights point and spot lights with ranges,\n"
+        "                         about 64 reaching each sample, culled at T = 0 against\n"
+        "                         unculled) and the table of thresholds 1/256 to 1/65536\n"
+        "                         against light counts without ranges (precise only by default;\n"
+        "                         no warm-up and 3 timed rounds; --samples, --lights, "
+        "--shininess,\n"
+        "                         --specular-model do not apply)\n"
+        "  --image WxH            --culling: the target's G-buffer (default 1000x1000)\n"
+        "  --table-image WxH      --culling: the table's G-buffer (default 512x512)\n"
+        "  --target-lights N      --culling: the target's light count (default 4096)\n"
+        "  --light-counts LIST    --culling: the table's light counts\n"
+        "                         (default 64,256,1024,4096,16384)\n"
         "  --help                 this text\n"
         "\n"
         "Each clshade mode runs in the kernel shape the library picks and in the other shape.\n"

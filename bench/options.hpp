@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstddef>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,9 +43,25 @@ struct Options {
   // families fix their own scenes; the sample count defaults to kSpecialisationSamples and the
   // modes to precise.
   bool specialisation = false;
+  // --cull-threshold T: every clshade measurement shades with ShadeOptions::cull_threshold = T
+  // and, in the same rounds, unculled, so each row carries both (the peers cannot cull).
+  std::optional<double> cull_threshold;
+  // --cull-tile-size: ShadeOptions::cull_tile_size of every culled measurement (0: the
+  // library's choice).
+  unsigned cull_tile_size = 0;
+  // --culling: the light-culling study (culling.cpp) instead of the modes against the peers:
+  // the many-light target on the demo G-buffer and the table of thresholds against light
+  // counts. It fixes its own scenes and thresholds; the modes default to precise.
+  bool culling = false;
+  int image_width = 1000, image_height = 1000;  // --image: the target's G-buffer
+  int table_width = 512, table_height = 512;    // --table-image: the table's
+  unsigned target_lights = 4096;                // --target-lights
+  std::vector<unsigned> light_counts = {64, 256, 1024, 4096, 16384};  // --light-counts
 };
 
 inline constexpr std::size_t kSpecialisationSamples = 1048576;
+// The study's lights per sample that the target's ranges are chosen for.
+inline constexpr double kCullingTargetReach = 64.0;
 
 Options parse_options(const std::vector<std::string>& args);
 std::string usage_text();

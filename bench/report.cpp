@@ -15,16 +15,68 @@ Json opt(const std::optional<double>& v) {
   return *v;
 }
 
-// Whether the run is a --specialisation one, whose rows all carry the family keys (null where
-// they do not apply, as in the roofline rows), so that every CSV line has the header's columns.
-bool has_families(const std::vector<Result>& results) {
-  for (const Result& r : results)
-    if (!r.family.empty()) return true;
-  return false;
+// Which optional key groups a run's rows carry. Every row of a run carries the same keys (null
+// where they do not apply, as in the peer and roofline rows), so that every CSV line has the
+// header's columns: the family keys in a --specialisation run, the culling keys with
+// --cull-threshold or --culling, and the study's own keys with --culling.
+struct KeyGroups {
+  bool families = false;
+  bool culling = false;
+  bool study = false;
+};
+
+KeyGroups key_groups(const std::vector<Result>& results) {
+  KeyGroups k;
+  for (const Result& r : results) {
+    k.families = k.families || !r.family.empty();
+    k.culling = k.culling || r.cull.has_value();
+    k.study = k.study || (r.cull && !r.cull->part.empty());
+  }
+  return k;
+}
+
+void put_summary(Json& j, const std::string& prefix, const std::optional<Summary>& s) {
+  j[prefix + "_median"] = s ? Json(s->median) : Json(nullptr);
+  j[prefix + "_min"] = s ? Json(s->min) : Json(nullptr);
+  j[prefix + "_max"] = s ? Json(s->max) : Json(nullptr);
+}
+
+void put_culling(Json& j, const Result& r, bool study) {
+  const CullFigures* c = r.cull ? &*r.cull : nullptr;
+  const CullDiff* d = c && c->diff ? &*c->diff : nullptr;
+  j["cull_threshold"] = c ? Json(c->threshold) : Json(nullptr);
+  j["kernel_sample_lights_per_s"] = c ? opt(c->kernel_sample_lights_per_s) : Json(nullptr);
+  j["mean_lights_per_sample"] = c ? Json(c->mean_lights) : Json(nullptr);
+  j["cull_bound"] = c ? Json(c->bound) : Json(nullptr);
+  j["cull_tiles"] = c ? Json(c->tiles) : Json(nullptr);
+  put_summary(j, "cull_seconds", c ? c->cull_seconds : std::nullopt);
+  j["speedup_vs_unculled"] = c ? opt(c->speedup) : Json(nullptr);
+  j["kernel_speedup_vs_unculled"] = c ? opt(c->kernel_speedup) : Json(nullptr);
+  j["max_abs_diff_vs_unculled"] = d ? Json(d->max_abs_all) : Json(nullptr);
+  j["max_abs_diff_vs_unculled_rgb"] =
+      d ? Json::array({d->max_abs[0], d->max_abs[1], d->max_abs[2]}) : Json(nullptr);
+  j["diff_allowance_ratio"] = d ? opt(d->allowance_ratio) : Json(nullptr);
+  j["within_cull_allowance"] =
+      d && d->allowance_ratio ? Json(d->over_allowance == 0 && d->nonfinite == 0) : Json(nullptr);
+  j["mean_unculled_value"] = d ? Json(d->mean_unculled) : Json(nullptr);
+  Json u;
+  u["cull_threshold"] = nullptr;
+  u["sample_lights_per_s"] = c ? opt(c->unculled_sample_lights_per_s) : Json(nullptr);
+  u["kernel_sample_lights_per_s"] = c ? opt(c->unculled_kernel_sample_lights_per_s) : Json(nullptr);
+  u["mean_lights_per_sample"] = c ? Json(c->unculled_mean_lights) : Json(nullptr);
+  put_summary(u, "kernel_seconds", c ? c->unculled_kernel : std::nullopt);
+  put_summary(u, "end_to_end_seconds", c ? c->unculled_end_to_end : std::nullopt);
+  j["unculled"] = u;
+  if (!study) return;
+  j["part"] = c && !c->part.empty() ? Json(c->part) : Json(nullptr);
+  j["light_set"] = c && !c->light_set.empty() ? Json(c->light_set) : Json(nullptr);
+  j["light_count"] = c && c->light_count ? Json(c->light_count) : Json(nullptr);
+  j["image"] = c && !c->image.empty() ? Json(c->image) : Json(nullptr);
+  j["reached_lights_per_sample"] = c ? opt(c->reached_lights_per_sample) : Json(nullptr);
 }
 
 // The rows' keys in order, shared by the JSON and the CSV.
-Json flat_row(const Result& r, bool family_keys) {
+Json flat_row(const Result& r, const KeyGroups& keys) {
   Json j;
   j["name"] = r.name;
   j["kind"] = r.kind;
@@ -37,14 +89,8 @@ Json flat_row(const Result& r, bool family_keys) {
   j["gbytes_per_s"] = opt(r.gbytes_per_s);
   j["gflops_per_s"] = opt(r.gflops_per_s);
   j["percent_of_roofline"] = opt(r.percent_of_roofline);
-  auto summary = [&](const char* prefix, const std::optional<Summary>& s) {
-    const std::string p(prefix);
-    j[p + "_median"] = s ? Json(s->median) : Json(nullptr);
-    j[p + "_min"] = s ? Json(s->min) : Json(nullptr);
-    j[p + "_max"] = s ? Json(s->max) : Json(nullptr);
-  };
-  summary("kernel_seconds", r.kernel);
-  summary("end_to_end_seconds", r.end_to_end);
+  put_summary(j, "kernel_seconds", r.kernel);
+  put_summary(j, "end_to_end_seconds", r.end_to_end);
   j["build_seconds_cold"] = opt(r.build_seconds_cold);
   j["build_seconds_warm"] = opt(r.build_seconds_warm);
   j["bytes_per_sample"] = r.bytes_per_sample > 0 ? Json(r.bytes_per_sample) : Json(nullptr);
@@ -55,7 +101,8 @@ Json flat_row(const Result& r, bool family_keys) {
   j["max_8bit_diff"] = a ? Json(a->max_8bit_diff) : Json(nullptr);
   j["nonfinite"] = a ? Json(a->nonfinite) : Json(nullptr);
   j["accuracy_samples"] = a ? Json(r.accuracy_samples) : Json(nullptr);
-  if (!family_keys) return j;
+  if (keys.culling) put_culling(j, r, keys.study);
+  if (!keys.families) return j;
   j["family"] = r.family.empty() ? Json(nullptr) : Json(r.family);
   j["scene"] = r.scene.empty() ? Json(nullptr) : Json(r.scene);
   j["shininess"] = opt(r.shininess);
@@ -73,6 +120,20 @@ Json flat_row(const Result& r, bool family_keys) {
   j["break_even_frames_warm_disk"] = frames(r.break_even_frames_warm_disk);
   j["speedup_vs_generic"] = opt(r.speedup_vs_generic);
   return j;
+}
+
+// A row's columns for the CSV: nested objects (the unculled figures) become "key.subkey".
+std::vector<std::pair<std::string, Json>> csv_columns(const Json& row) {
+  std::vector<std::pair<std::string, Json>> out;
+  for (const auto& item : row.items()) {
+    if (item.value().is_object()) {
+      for (const auto& sub : item.value().items())
+        out.emplace_back(item.key() + "." + sub.key(), sub.value());
+    } else {
+      out.emplace_back(item.key(), item.value());
+    }
+  }
+  return out;
 }
 
 std::string csv_field(const Json& v) {
@@ -115,6 +176,107 @@ void pad(std::ostream& os, const std::string& s, std::size_t width, bool left = 
   os << std::setw(static_cast<int>(width)) << s << std::right;
 }
 
+void print_targets(std::ostream& os, const RunInfo& info) {
+  if (info.targets.empty()) return;
+  os << "\ntargets:\n";
+  for (const Target& t : info.targets) {
+    const std::string verdict = !t.met ? "not measured" : *t.met ? "met" : "NOT MET";
+    os << "  " << std::left << std::setw(74) << t.description << std::right << " " << std::setw(10)
+       << fmt_opt("%.3g", t.value) << " " << t.unit << "  " << verdict << "\n";
+  }
+}
+
+void print_notes(std::ostream& os, const std::vector<Result>& results) {
+  bool any_note = false;
+  for (const Result& r : results) {
+    if (r.notes.empty()) continue;
+    if (!any_note) os << "\nnotes:\n";
+    any_note = true;
+    os << "  " << r.name << ": " << join(r.notes, "; ") << "\n";
+  }
+}
+
+std::string ms(const std::optional<Summary>& s) {
+  if (!s) return "-";
+  const double v = s->median * 1e3;
+  return fmt(v < 10 ? "%.2f" : v < 1000 ? "%.1f" : "%.0f", v);
+}
+
+// 1/256 rather than 0.00390625 for the powers of two the study uses.
+std::string threshold_text(double t) {
+  if (t == 0.0) return "0";
+  int e = 0;
+  if (std::frexp(t, &e) == 0.5 && e <= 0) return "1/" + fmt("%.0f", std::ldexp(1.0, 1 - e));
+  return fmt("%.3g", t);
+}
+
+// One line per culled row: its rates against the unculled run of the same mode.
+void print_cull_lines(std::ostream& os, const std::vector<const Result*>& rows, bool study) {
+  const std::vector<std::size_t> w = {study ? 22u : 40u, 8, 8, 8, 9, 8, 8, 7, 9, 9, 9, 9, 9, 9, 6};
+  const std::vector<std::string> head = {study ? "light set" : "name",
+                                         "T",
+                                         "G s-l/s",
+                                         "unculled",
+                                         "x uncull",
+                                         "x kernel",
+                                         "lights",
+                                         "tiles",
+                                         "bound",
+                                         "cull ms",
+                                         "ms",
+                                         "uncull ms",
+                                         "max diff",
+                                         "/allow",
+                                         "ok"};
+  for (std::size_t i = 0; i < head.size(); ++i) {
+    if (i) os << ' ';
+    pad(os, head[i], w[i], i == 0);
+  }
+  os << "\n";
+  std::string last_group;
+  for (const Result* r : rows) {
+    const CullFigures& c = *r->cull;
+    const std::string group = c.light_set + std::to_string(c.light_count) + c.part;
+    if (study && !last_group.empty() && group != last_group) os << "\n";
+    last_group = group;
+    std::vector<std::string> col(head.size(), "-");
+    col[0] = study ? c.light_set + " " + std::to_string(c.light_count) : r->name;
+    col[1] = threshold_text(c.threshold);
+    if (r->sample_lights_per_s) col[2] = fmt("%.3f", *r->sample_lights_per_s * 1e-9);
+    if (c.unculled_sample_lights_per_s)
+      col[3] = fmt("%.3f", *c.unculled_sample_lights_per_s * 1e-9);
+    col[4] = fmt_opt("%.2fx", c.speedup);
+    col[5] = fmt_opt("%.2fx", c.kernel_speedup);
+    col[6] = fmt(c.mean_lights < 100 ? "%.1f" : "%.0f", c.mean_lights);
+    col[7] = std::to_string(c.tiles);
+    col[8] = fmt("%.2e", c.bound);
+    col[9] = ms(c.cull_seconds);
+    col[10] = ms(r->end_to_end);
+    col[11] = ms(c.unculled_end_to_end);
+    if (c.diff) {
+      col[12] = fmt("%.2e", c.diff->max_abs_all);
+      col[13] = fmt_opt("%.3f", c.diff->allowance_ratio);
+      if (c.diff->allowance_ratio)
+        col[14] = c.diff->over_allowance == 0 && c.diff->nonfinite == 0 ? "yes" : "NO";
+    }
+    for (std::size_t i = 0; i < col.size(); ++i) {
+      if (i) os << ' ';
+      pad(os, col[i], w[i], i == 0);
+    }
+    os << "\n";
+  }
+}
+
+void print_cull_legend(std::ostream& os) {
+  os << "\n  G s-l/s: 10^9 x shaded samples x every light of the scene / median Shader::shade\n"
+        "  time (tiling and light lists included), culled and unculled; x uncull: the ratio of\n"
+        "  those times; x kernel: of the median kernel times; lights: ShadeStats::mean_lights;\n"
+        "  bound: ShadeStats::cull_bound; cull ms: ShadeStats::cull_seconds (inside ms); max\n"
+        "  diff: max |culled - unculled| over every channel; /allow: the largest of |culled -\n"
+        "  unculled| / (T + the mode's bound, docs/NUMERICS.md), at most 1 when culling keeps\n"
+        "  its promise (ok)\n";
+}
+
 }  // namespace
 
 Json to_json(const RunInfo& info, const std::vector<Result>& results) {
@@ -133,9 +295,9 @@ Json to_json(const RunInfo& info, const std::vector<Result>& results) {
   }
   doc["targets"] = targets;
   Json rows = Json::array();
-  const bool families = has_families(results);
+  const KeyGroups keys = key_groups(results);
   for (const Result& r : results) {
-    Json j = flat_row(r, families);
+    Json j = flat_row(r, keys);
     Json s = Json::object();
     for (const auto& [peer, ratio] : r.speedup_vs) s[peer] = opt(ratio);
     j["speedup_vs"] = r.sample_lights_per_s ? s : Json(nullptr);
@@ -149,20 +311,18 @@ Json to_json(const RunInfo& info, const std::vector<Result>& results) {
 
 void print_csv(std::ostream& os, const std::vector<Result>& results) {
   const std::vector<std::string> peers = peer_names(results);
-  const bool families = has_families(results);
-  const Json keys = flat_row(Result{}, families);
+  const KeyGroups keys = key_groups(results);
   std::vector<std::string> header;
-  for (const auto& item : keys.items()) header.push_back(item.key());
+  for (const auto& [key, value] : csv_columns(flat_row(Result{}, keys))) header.push_back(key);
   for (const auto& p : peers) header.push_back("speedup_vs:" + p);
   header.push_back("notes");
   header.push_back("error");
   for (std::size_t i = 0; i < header.size(); ++i) os << (i ? "," : "") << csv_field(header[i]);
   os << "\n";
   for (const Result& r : results) {
-    const Json row = flat_row(r, families);
     bool first = true;
-    for (const auto& item : row.items()) {
-      os << (first ? "" : ",") << csv_field(item.value());
+    for (const auto& [key, value] : csv_columns(flat_row(r, keys))) {
+      os << (first ? "" : ",") << csv_field(value);
       first = false;
     }
     for (const auto& p : peers) {
@@ -259,22 +419,19 @@ void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result
     }
   }
 
-  if (!info.targets.empty()) {
-    os << "\ntargets:\n";
-    for (const Target& t : info.targets) {
-      const std::string verdict = !t.met ? "not measured" : *t.met ? "met" : "NOT MET";
-      os << "  " << std::left << std::setw(74) << t.description << std::right << " "
-         << std::setw(10) << fmt_opt("%.3g", t.value) << " " << t.unit << "  " << verdict << "\n";
-    }
+  std::vector<const Result*> culled;
+  for (const Result& r : results)
+    if (r.cull && r.error.empty()) culled.push_back(&r);
+  if (!culled.empty()) {
+    os << "\nculled at T = " << culled.front()->cull->threshold
+       << " against unculled, in the same rounds (the culled rows' G s-l/s, here and above,\n"
+          "are whole Shader::shade calls; GB/s above is kernel time; the peers are unculled):\n";
+    print_cull_lines(os, culled, false);
+    print_cull_legend(os);
   }
 
-  bool any_note = false;
-  for (const Result& r : results) {
-    if (r.notes.empty()) continue;
-    if (!any_note) os << "\nnotes:\n";
-    any_note = true;
-    os << "  " << r.name << ": " << join(r.notes, "; ") << "\n";
-  }
+  print_targets(os, info);
+  print_notes(os, results);
 }
 
 void print_specialisation_table(std::ostream& os, const RunInfo& info,
@@ -397,21 +554,70 @@ void print_specialisation_table(std::ostream& os, const RunInfo& info,
         "  break-even c/d: frames until the specialised kernel's saving pays for its cold\n"
         "  build (c) or its disk load (d), first dispatch included\n";
 
-  if (!info.targets.empty()) {
-    os << "\ntargets:\n";
-    for (const Target& t : info.targets) {
-      const std::string verdict = !t.met ? "not measured" : *t.met ? "met" : "NOT MET";
-      os << "  " << std::left << std::setw(74) << t.description << std::right << " "
-         << std::setw(10) << fmt_opt("%.3g", t.value) << " " << t.unit << "  " << verdict << "\n";
+  print_targets(os, info);
+  print_notes(os, results);
+}
+
+void print_culling_table(std::ostream& os, const RunInfo& info,
+                         const std::vector<Result>& results) {
+  const Json& h = info.header;
+  os << "clshade-bench --culling\n";
+  os << "  device:    " << h["device"]["description"].get<std::string>() << "\n";
+  os << "  driver:    " << h["driver"].get<std::string>() << "\n";
+  os << "  cpu:       " << h["cpu_model"].get<std::string>() << "\n";
+  os << "  command:   " << h["command_line"].get<std::string>() << "\n";
+  os << "  mode:      " << h["modes"][0].get<std::string>() << ", scene: the demo G-buffer with "
+     << "scenes/default.json's materials, eye and ambient, generated lights\n";
+  os << "  timing:    " << h["warmup"].get<int>() << " warm-up + " << h["repetitions"].get<int>()
+     << " timed rounds, round-robin over each light set's unculled and culled runs\n";
+  os << "  load:      " << fmt("%.2f", h["load_average_start"].get<double>()) << " at the start, "
+     << fmt("%.2f", h["load_average_end"].get<double>()) << " at the end (1-minute average, "
+     << h["cpu_threads"].get<unsigned>() << " CPUs; the machine may be shared)\n";
+  for (const char* part : {"target", "table"}) {
+    const Json& p = h[part];
+    os << "\n" << part << ": " << p["description"].get<std::string>() << "\n";
+    os << "  image " << p["image"].get<std::string>() << ", "
+       << p["shaded_samples"].get<std::size_t>() << " shaded samples";
+    if (p.contains("reached_lights_per_sample"))
+      os << "; lights within range of a sample (distance test, every shaded sample): mean "
+         << fmt("%.1f", p["reached_lights_per_sample"].get<double>()) << ", min "
+         << p["reached_lights_min"].get<std::size_t>() << ", max "
+         << p["reached_lights_max"].get<std::size_t>();
+    os << "\n";
+    std::vector<const Result*> rows;
+    for (const Result& r : results) {
+      if (!r.cull || r.cull->part != part) continue;
+      if (!r.error.empty()) {
+        os << "  " << r.name << " failed: " << r.error << "\n";
+        continue;
+      }
+      rows.push_back(&r);
     }
+    if (!rows.empty()) print_cull_lines(os, rows, true);
   }
-  bool any_note = false;
-  for (const Result& r : results) {
-    if (r.notes.empty()) continue;
-    if (!any_note) os << "\nnotes:\n";
-    any_note = true;
-    os << "  " << r.name << ": " << join(r.notes, "; ") << "\n";
-  }
+  print_cull_legend(os);
+  print_targets(os, info);
+  print_notes(os, results);
+}
+
+void derive_cull_rates(Result& r, std::size_t samples, unsigned lights) {
+  if (!r.cull) return;
+  CullFigures& c = *r.cull;
+  const double work = static_cast<double>(samples) * lights;
+  auto rate = [&](const std::optional<Summary>& t) -> std::optional<double> {
+    if (!t || t->median <= 0.0 || lights == 0) return std::nullopt;
+    return work / t->median;
+  };
+  r.sample_lights_per_s = rate(r.end_to_end);
+  c.kernel_sample_lights_per_s = rate(r.kernel);
+  c.unculled_sample_lights_per_s = rate(c.unculled_end_to_end);
+  c.unculled_kernel_sample_lights_per_s = rate(c.unculled_kernel);
+  if (r.end_to_end && c.unculled_end_to_end && r.end_to_end->median > 0)
+    c.speedup = c.unculled_end_to_end->median / r.end_to_end->median;
+  if (r.kernel && c.unculled_kernel && r.kernel->median > 0)
+    c.kernel_speedup = c.unculled_kernel->median / r.kernel->median;
+  r.gflops_per_s.reset();
+  r.percent_of_roofline.reset();
 }
 
 }  // namespace clshade::bench

@@ -11,9 +11,36 @@
 #include <vector>
 
 #include "accuracy.hpp"
+#include "cull_compare.hpp"
 #include "timing.hpp"
 
 namespace clshade::bench {
+
+// A culled measurement (--cull-threshold, --culling) and the unculled one of the same mode,
+// measured in the same rounds. Culled rates are for whole Shader::shade calls (tiling and light
+// lists included): samples x every light of the scene / median ShadeStats::total_seconds; the
+// kernel_ rates use the median kernel time instead.
+struct CullFigures {
+  double threshold = 0.0;
+  std::size_t tiles = 0;                // ShadeStats::tiles
+  double mean_lights = 0.0;             // ShadeStats::mean_lights
+  double bound = 0.0;                   // ShadeStats::cull_bound
+  std::optional<Summary> cull_seconds;  // ShadeStats::cull_seconds
+  std::optional<double> kernel_sample_lights_per_s;
+  std::optional<Summary> unculled_kernel, unculled_end_to_end;
+  double unculled_mean_lights = 0.0;
+  std::optional<double> unculled_sample_lights_per_s, unculled_kernel_sample_lights_per_s;
+  std::optional<double> speedup;         // unculled / culled median total seconds
+  std::optional<double> kernel_speedup;  // the same with kernel seconds
+  std::optional<CullDiff> diff;          // last run's outputs, culled against unculled
+
+  // --culling only.
+  std::string part;       // "target" or "table"
+  std::string light_set;  // "ranged" or "unranged"
+  unsigned light_count = 0;
+  std::string image;                                // "WxH"
+  std::optional<double> reached_lights_per_sample;  // the distance test, ranged sets only
+};
 
 // One row: a clshade mode, a peer or a roofline micro-kernel. Optional fields are null in the
 // JSON where they do not apply.
@@ -59,6 +86,8 @@ struct Result {
   std::optional<double> break_even_frames, break_even_frames_warm_disk;
   std::optional<double> speedup_vs_generic;
 
+  std::optional<CullFigures> cull;
+
   std::vector<std::string> notes;
   std::string error;  // non-empty: this row could not be measured
 
@@ -88,5 +117,13 @@ void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result
 // The --specialisation table: one line per family, mode and kernel.
 void print_specialisation_table(std::ostream& os, const RunInfo& info,
                                 const std::vector<Result>& results);
+// The --culling tables: the target, then one line per light set, count and threshold.
+void print_culling_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
+
+// With --cull-threshold and --culling: moves a culled row's rates to whole-call time (the
+// kernel-time rates go to cull->kernel_*), fills the unculled rates and the speed-ups, and
+// drops GFLOP/s and % of roofline, whose nominal flops count lights that were not evaluated.
+// `samples` are those shaded, `lights` every light of the scene. Call after derive_rates.
+void derive_cull_rates(Result& r, std::size_t samples, unsigned lights);
 
 }  // namespace clshade::bench
