@@ -17,6 +17,7 @@ add_executable(clshade-bench
   modes.cpp
   machine.cpp
   specialisation.cpp
+  culling.cpp
   cull_compare.cpp
   opencl_util.cpp
   peers/host_scene.cpp
@@ -60,4 +61,9 @@ if(CLSHADE_BUILD_TESTS)
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/cull_threshold_smoke.json
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cull_threshold_smoke_test.cmake)
   set_tests_properties(clshade_bench_cull_threshold_smoke PROPERTIES TIMEOUT 600)
+  add_test(NAME clshade_bench_culling_smoke
+    COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/culling_smoke.json
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/culling_smoke_test.cmake)
+  set_tests_properties(clshade_bench_culling_smoke PROPERTIES TIMEOUT 600)
 endif()

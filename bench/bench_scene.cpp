@@ -11,37 +11,6 @@
 namespace clshade::bench {
 namespace {
 
-// splitmix64: tiny, and unlike the standard distributions it gives the same numbers with every
-// standard library, so results stay comparable between machines.
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : state_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (state_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  // [0, 1) with 24 random bits: every value is exactly representable as a float.
-  float uniform() { return static_cast<float>(next() >> 40) * 0x1p-24f; }
-  float uniform(float lo, float hi) { return lo + (hi - lo) * uniform(); }
-  // Uniform on the unit sphere, by rejection from the cube (no transcendental functions, so
-  // the same on every libm).
-  Vec3 unit_vector() {
-    for (;;) {
-      const float x = uniform(-1.0f, 1.0f), y = uniform(-1.0f, 1.0f), z = uniform(-1.0f, 1.0f);
-      const float r2 = x * x + y * y + z * z;
-      if (r2 > 1e-4f && r2 <= 1.0f) {
-        const float inv = 1.0f / std::sqrt(r2);
-        return Vec3{x * inv, y * inv, z * inv};
-      }
-    }
-  }
-
- private:
-  std::uint64_t state_;
-};
-
 constexpr std::uint64_t kSampleSeed = 0x636c7368616465ull;  // "clshade"
 // One stream per light type, so that adding spot lights does not move the point lights.
 constexpr std::uint64_t kPointSeed = 101, kSpotSeed = 202, kDirectionalSeed = 303;

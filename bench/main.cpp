@@ -13,6 +13,7 @@
 #include "bench_scene.hpp"
 #include "clshade/clshade.hpp"
 #include "cost_model.hpp"
+#include "culling.hpp"
 #include "machine.hpp"
 #include "measure.hpp"
 #include "options.hpp"
@@ -310,6 +311,7 @@ int main(int argc, char** argv) {
   }
   try {
     if (opt.specialisation) return run_specialisation(opt, command_line(argc, argv));
+    if (opt.culling) return run_culling(opt, command_line(argc, argv));
     return run(opt, command_line(argc, argv));
   } catch (const clshade::InputError& e) {
     std::cerr << "clshade-bench: error: " << e.what() << "\n";

@@ -1,0 +1,535 @@
+#include "culling.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <thread>
+#include <vector>
+
+#include "bench_scene.hpp"
+#include "clshade/clshade.hpp"
+#include "clshade/demo.hpp"
+#include "cull_compare.hpp"
+#include "machine.hpp"
+#include "report.hpp"
+#include "timing.hpp"
+
+namespace clshade::bench {
+namespace {
+
+using Json = nlohmann::ordered_json;
+
+// The table's thresholds, in output units: 1/256 is about one 8-bit code of a mid-grey.
+const std::vector<double> kTableThresholds = {1.0 / 256, 1.0 / 1024, 1.0 / 4096, 1.0 / 16384,
+                                              1.0 / 65536};
+
+// Lights fill the demo geometry's extent (host/lib/demo_gbuffer.cpp): its ground square of half
+// size 8, from just above the ground to above the tallest sphere (whose top is at y = 2).
+constexpr float kGroundHalfSize = 8.0f;
+constexpr float kLightLow = 0.25f, kLightHigh = 3.0f;
+constexpr std::uint64_t kLightSeed = 0x6c6967687473ull;  // "lights"
+// Inverse-square style, finite at the light: 1 / (1 + d^2).
+const Vec3 kAttenuation{1.0f, 0.0f, 1.0f};
+// Each light's range is the scale times its own factor in [0.5, 1.5]: ranges vary as in a real
+// scene, and the scale is chosen for the reach.
+constexpr float kRangeFactorLow = 0.5f, kRangeFactorHigh = 1.5f;
+// Colour levels that keep the images around mid-grey: the ranged lights each at this level;
+// the unranged sets at this total over all their lights, so a sample's light is about the same
+// at every count and a threshold means the same fraction of it.
+constexpr float kRangedColour = 0.06f;
+constexpr float kUnrangedTotalColour = 150.0f;
+// Samples the range scale is solved on; the reach is then measured on every sample.
+constexpr std::size_t kReachSubsample = 4096;
+// The probe that builds and first dispatches each configuration: whole rows from the middle of
+// the image (the top rows are background), at least this many samples.
+constexpr std::size_t kProbeSamples = 1024;
+
+// `count` lights, alternately point and spot, from one seeded stream: every light draws the
+// same numbers whatever its type, so the first n lights of every count are the same lights.
+// range_scale > 0 gives light i the range range_scale * factor_i; 0 leaves every range 0.
+std::vector<Light> make_lights(unsigned count, float colour, float range_scale) {
+  Rng rng(kLightSeed);
+  std::vector<Light> lights;
+  lights.reserve(count);
+  for (unsigned i = 0; i < count; ++i) {
+    Light l;
+    l.type = i % 2 ? LightType::Spot : LightType::Point;
+    l.position =
+        Vec3{rng.uniform(-kGroundHalfSize, kGroundHalfSize), rng.uniform(kLightLow, kLightHigh),
+             rng.uniform(-kGroundHalfSize, kGroundHalfSize)};
+    l.color = Vec3{colour * rng.uniform(0.5f, 1.0f), colour * rng.uniform(0.5f, 1.0f),
+                   colour * rng.uniform(0.5f, 1.0f)};
+    l.attenuation = kAttenuation;
+    // Spots look down, tilted by up to about 30 degrees.
+    const Vec3 tilt{rng.uniform(-0.6f, 0.6f), -1.0f, rng.uniform(-0.6f, 0.6f)};
+    const float cutoff = rng.uniform(30.0f, 60.0f);
+    // Integer exponents, which the kernels raise by repeated squaring, as most scenes do.
+    const float exponent = std::floor(rng.uniform(2.0f, 17.0f));
+    const float factor = rng.uniform(kRangeFactorLow, kRangeFactorHigh);
+    if (l.type == LightType::Spot) {
+      l.direction = tilt;
+      l.cutoff = cutoff;
+      l.exponent = exponent;
+    }
+    l.range = range_scale * factor;
+    lights.push_back(l);
+  }
+  return lights;
+}
+
+// The default scene's materials, eye and ambient (the G-buffer's material indices refer to
+// them) with `lights` instead of its own.
+Scene demo_scene(std::vector<Light> lights) {
+  SceneDesc d = embedded_scene("default").desc();
+  d.lights = std::move(lights);
+  return Scene(std::move(d));
+}
+
+struct Image {
+  int width = 0, height = 0;
+  GBuffer g;
+  std::vector<std::size_t> shaded;  // indices of the samples with mask 1
+
+  std::string size() const { return std::to_string(width) + "x" + std::to_string(height); }
+  Samples view() const { return g.samples.view(); }
+  // Rows [first, first + rows) as samples of their own.
+  Samples rows(int first, int rows) const {
+    const SampleBuffer& s = g.samples;
+    const std::size_t o = static_cast<std::size_t>(first) * width;
+    const std::size_t n = static_cast<std::size_t>(rows) * width;
+    Samples v;
+    v.positions = Vec3Input::planar(s.px.data() + o, s.py.data() + o, s.pz.data() + o, n);
+    v.normals = Vec3Input::planar(s.nx.data() + o, s.ny.data() + o, s.nz.data() + o, n);
+    v.material_u32 = s.material.data() + o;
+    v.material_count = n;
+    v.mask = s.mask.data() + o;
+    v.mask_count = n;
+    return v;
+  }
+};
+
+Image demo_image(int width, int height) {
+  Image im;
+  im.width = width;
+  im.height = height;
+  im.g = render_demo_gbuffer(width, height, embedded_scene("default").eye());
+  for (std::size_t i = 0; i < im.g.samples.size(); ++i)
+    if (im.g.samples.mask[i]) im.shaded.push_back(i);
+  return im;
+}
+
+// The range scale at which, on average, `reach` lights are within range of a sample of an
+// evenly spaced subsample. Light i reaches a sample at distance d when d < scale * factor_i, so
+// the count at a scale is the number of ratios d / factor_i below it, and the scale is the
+// (reach * subsample)-th smallest ratio.
+float range_scale_for_reach(const std::vector<Light>& unit_range_lights, const Image& im,
+                            double reach) {
+  const std::vector<std::size_t>& shaded = im.shaded;
+  const std::size_t step = std::max<std::size_t>(1, shaded.size() / kReachSubsample);
+  std::vector<float> ratios;
+  std::size_t samples = 0;
+  const SampleBuffer& s = im.g.samples;
+  for (std::size_t k = 0; k < shaded.size(); k += step, ++samples) {
+    const std::size_t i = shaded[k];
+    for (const Light& l : unit_range_lights) {
+      const double dx = s.px[i] - l.position[0], dy = s.py[i] - l.position[1],
+                   dz = s.pz[i] - l.position[2];
+      ratios.push_back(static_cast<float>(std::sqrt(dx * dx + dy * dy + dz * dz) / l.range));
+    }
+  }
+  if (samples == 0) return 1.0f;
+  const std::size_t k =
+      std::min(ratios.size() - 1,
+               static_cast<std::size_t>(std::llround(reach * static_cast<double>(samples))));
+  std::nth_element(ratios.begin(), ratios.begin() + k, ratios.end());
+  return ratios[k];
+}
+
+struct Reach {
+  double mean = 0.0;
+  std::size_t min = 0, max = 0;
+  double seconds = 0.0;
+};
+
+// The reference distance test: for every shaded sample, the lights with |p - light| < range,
+// in double, every pair tested.
+Reach measure_reach(const std::vector<Light>& lights, const Image& im) {
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<double> lx, ly, lz, r2;
+  for (const Light& l : lights) {
+    if (l.type == LightType::Directional || l.range <= 0.0f) continue;
+    lx.push_back(l.position[0]);
+    ly.push_back(l.position[1]);
+    lz.push_back(l.position[2]);
+    r2.push_back(static_cast<double>(l.range) * l.range);
+  }
+  const SampleBuffer& s = im.g.samples;
+  const std::vector<std::size_t>& shaded = im.shaded;
+  const unsigned threads = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::size_t> sum(threads, 0), lo(threads, SIZE_MAX), hi(threads, 0);
+  std::vector<std::thread> pool;
+  for (unsigned t = 0; t < threads; ++t) {
+    pool.emplace_back([&, t] {
+      const std::size_t first = shaded.size() * t / threads,
+                        last = shaded.size() * (t + 1) / threads;
+      for (std::size_t k = first; k < last; ++k) {
+        const std::size_t i = shaded[k];
+        const double x = s.px[i], y = s.py[i], z = s.pz[i];
+        std::size_t n = 0;
+        for (std::size_t j = 0; j < lx.size(); ++j) {
+          const double dx = x - lx[j], dy = y - ly[j], dz = z - lz[j];
+          n += dx * dx + dy * dy + dz * dz < r2[j] ? 1 : 0;
+        }
+        sum[t] += n;
+        lo[t] = std::min(lo[t], n);
+        hi[t] = std::max(hi[t], n);
+      }
+    });
+  }
+  for (auto& th : pool) th.join();
+  Reach r;
+  std::size_t total = 0;
+  r.min = SIZE_MAX;
+  for (unsigned t = 0; t < threads; ++t) {
+    total += sum[t];
+    r.min = std::min(r.min, lo[t]);
+    r.max = std::max(r.max, hi[t]);
+  }
+  if (shaded.empty()) r.min = 0;
+  r.mean = shaded.empty() ? 0.0 : static_cast<double>(total) / shaded.size();
+  r.seconds = seconds_since(t0);
+  return r;
+}
+
+// One light set on one image: the unculled run and a culled run per threshold, in the same
+// rounds. The unculled run is measured once and stands beside every culled row.
+struct Group {
+  std::string part;       // "target" or "table"
+  std::string light_set;  // "ranged" or "unranged"
+  unsigned light_count = 0;
+  const Image* image = nullptr;
+  std::unique_ptr<Scene> scene;
+  std::vector<double> thresholds;
+  std::optional<double> reached;  // the distance test's mean, ranged sets
+};
+
+struct Runs {
+  ShadeOptions options;
+  std::vector<double> kernel, total, cull;
+  ShadeStats last;
+};
+
+// Runs the group and returns its culled rows. Throws when a configuration fails.
+std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode,
+                              const Options& opt, Progress& progress) {
+  const Image& im = *g.image;
+  const std::size_t n = im.g.samples.size();
+  const Samples samples = im.view();
+  Shader shader(context);
+  ShadeOptions base;
+  base.precision = mode.precision;
+  base.half_storage = mode.half_storage;
+  base.image_width = static_cast<std::size_t>(im.width);
+  base.cull_tile_size = opt.cull_tile_size;
+  Runs unculled;
+  unculled.options = base;
+  std::vector<Runs> culled(g.thresholds.size());
+  for (std::size_t i = 0; i < culled.size(); ++i) {
+    culled[i].options = base;
+    culled[i].options.cull_threshold = g.thresholds[i];
+  }
+  const std::string label = g.light_set + " " + std::to_string(g.light_count);
+
+  // Builds and first dispatches, out of the timed runs.
+  {
+    progress.step(label + ": builds");
+    const int rows = static_cast<int>(
+        std::min<std::size_t>(im.height, (kProbeSamples + im.width - 1) / im.width));
+    const Samples probe = im.rows((im.height - rows) / 2, rows);
+    std::vector<float> out(3 * probe.size());
+    Outputs o;
+    o.rgb = out.data();
+    o.size = probe.size();
+    shader.shade(*g.scene, probe, o, unculled.options);
+    for (const Runs& c : culled) shader.shade(*g.scene, probe, o, c.options);
+  }
+
+  std::vector<float> unculled_rgb(3 * n), culled_rgb(3 * n);
+  Outputs uo, co;
+  uo.rgb = unculled_rgb.data();
+  uo.size = n;
+  co.rgb = culled_rgb.data();
+  co.size = n;
+  const double p = largest_exponent(*g.scene);
+  std::vector<CullDiff> diffs(culled.size());
+  const int rounds = opt.warmup + opt.repetitions;
+  for (int round = 0; round < rounds; ++round) {
+    const bool timed = round >= opt.warmup;
+    const std::string what = timed ? " run " + std::to_string(round - opt.warmup + 1) + "/" +
+                                         std::to_string(opt.repetitions)
+                                   : " warm-up";
+    auto run = [&](Runs& r, const Outputs& o, const std::string& name) {
+      progress.step(label + " " + name + what);
+      r.last = shader.shade(*g.scene, samples, o, r.options);
+      if (!timed) return;
+      r.kernel.push_back(r.last.kernel_seconds);
+      r.total.push_back(r.last.total_seconds);
+      r.cull.push_back(r.last.cull_seconds);
+    };
+    run(unculled, uo, "unculled");
+    for (std::size_t i = 0; i < culled.size(); ++i) {
+      run(culled[i], co, "T=" + std::to_string(g.thresholds[i]));
+      if (round == rounds - 1)
+        diffs[i] = compare_culled(culled_rgb.data(), unculled_rgb.data(), 3 * n, g.thresholds[i],
+                                  mode.precision, mode.half_storage, p, im.g.samples.mask.data());
+    }
+  }
+
+  std::vector<Result> rows;
+  for (std::size_t i = 0; i < culled.size(); ++i) {
+    const Runs& c = culled[i];
+    Result r;
+    r.kind = "clshade";
+    r.precision = mode.name;
+    r.vector_width = c.last.vector_width;
+    r.shape = c.last.vector_width > 1 ? "vector" : "scalar";
+    r.samples_timed = n;
+    CullFigures& f = r.cull.emplace();
+    f.part = g.part;
+    f.light_set = g.light_set;
+    f.light_count = g.light_count;
+    f.image = im.size();
+    f.reached_lights_per_sample = g.reached;
+    f.threshold = g.thresholds[i];
+    f.tiles = c.last.tiles;
+    f.mean_lights = c.last.mean_lights;
+    f.bound = c.last.cull_bound;
+    f.unculled_mean_lights = unculled.last.mean_lights;
+    f.diff = diffs[i];
+    if (!c.kernel.empty()) {
+      r.kernel = Summary::of(c.kernel);
+      r.end_to_end = Summary::of(c.total);
+      f.cull_seconds = Summary::of(c.cull);
+      f.unculled_kernel = Summary::of(unculled.kernel);
+      f.unculled_end_to_end = Summary::of(unculled.total);
+    }
+    r.name = "clshade " + mode.name + " " + g.part + " " + label + " T=" +
+             (f.threshold == 0.0 ? std::string("0")
+                                 : "1/" + std::to_string(std::lround(1.0 / f.threshold)));
+    derive_cull_rates(r, im.shaded.size(), g.light_count);
+    rows.push_back(std::move(r));
+  }
+  return rows;
+}
+
+Target target(std::string name, std::string description, std::optional<double> value,
+              double threshold, std::string unit, std::string comparison, bool met_extra = true) {
+  Target t{std::move(name),      std::move(description), value, threshold, std::move(unit), {},
+           std::move(comparison)};
+  if (value)
+    t.met = met_extra && (t.comparison == ">=" ? *value >= threshold : *value <= threshold);
+  return t;
+}
+
+}  // namespace
+
+int run_culling(const Options& opt, const std::string& cmdline) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const double load_start = load_average();
+  Context context(opt.device);
+  const DeviceInfo& dev = context.device();
+  const Mode& mode = opt.modes.front();
+
+  Progress progress(4 + (1 + static_cast<std::size_t>(opt.warmup + opt.repetitions) * 7) *
+                            (2 + opt.light_counts.size()),
+                    true);
+  progress.step("demo G-buffers");
+  const Image target_image = demo_image(opt.image_width, opt.image_height);
+  const Image table_image = demo_image(opt.table_width, opt.table_height);
+
+  // The target's ranges: solved for the reach, then the reach measured on every sample.
+  progress.step("ranges for the target's reach");
+  const float range_scale = range_scale_for_reach(
+      make_lights(opt.target_lights, kRangedColour, 1.0f), target_image, kCullingTargetReach);
+  const std::vector<Light> ranged = make_lights(opt.target_lights, kRangedColour, range_scale);
+  progress.step("distance test on every sample");
+  const Reach reach = measure_reach(ranged, target_image);
+  const Reach table_reach = measure_reach(ranged, table_image);
+
+  std::vector<Group> groups;
+  {
+    Group g;
+    g.part = "target";
+    g.light_set = "ranged";
+    g.light_count = opt.target_lights;
+    g.image = &target_image;
+    g.scene = std::make_unique<Scene>(demo_scene(ranged));
+    g.thresholds = {0.0};
+    g.reached = reach.mean;
+    groups.push_back(std::move(g));
+  }
+  for (unsigned count : opt.light_counts) {
+    Group g;
+    g.part = "table";
+    g.light_set = "unranged";
+    g.light_count = count;
+    g.image = &table_image;
+    g.scene = std::make_unique<Scene>(
+        demo_scene(make_lights(count, kUnrangedTotalColour / static_cast<float>(count), 0.0f)));
+    g.thresholds = kTableThresholds;
+    groups.push_back(std::move(g));
+  }
+  {
+    // The target's lights on the table's image, for comparison with the unranged rows.
+    Group g;
+    g.part = "table";
+    g.light_set = "ranged";
+    g.light_count = opt.target_lights;
+    g.image = &table_image;
+    g.scene = std::make_unique<Scene>(demo_scene(ranged));
+    g.thresholds = {0.0};
+    g.thresholds.insert(g.thresholds.end(), kTableThresholds.begin(), kTableThresholds.end());
+    g.reached = table_reach.mean;
+    groups.push_back(std::move(g));
+  }
+
+  std::vector<Result> results;
+  bool failed = false;
+  for (const Group& g : groups) {
+    try {
+      std::vector<Result> rows = run_group(context, g, mode, opt, progress);
+      results.insert(results.end(), rows.begin(), rows.end());
+    } catch (const std::exception& e) {
+      failed = true;
+      std::cerr << "clshade-bench: " << g.part << " " << g.light_set << " " << g.light_count << ": "
+                << e.what() << "\n";
+      Result r;
+      r.kind = "clshade";
+      r.precision = mode.name;
+      r.name = "clshade " + mode.name + " " + g.part + " " + g.light_set + " " +
+               std::to_string(g.light_count);
+      r.error = e.what();
+      CullFigures& f = r.cull.emplace();
+      f.part = g.part;
+      f.light_set = g.light_set;
+      f.light_count = g.light_count;
+      f.image = g.image->size();
+      results.push_back(std::move(r));
+    }
+  }
+  progress.finish();
+
+  RunInfo info;
+  const Result* t0 = nullptr;
+  double table_ratio = 0.0;
+  bool table_measured = false, table_ok = true;
+  for (const Result& r : results) {
+    if (!r.error.empty() || !r.cull || !r.cull->diff) continue;
+    if (r.cull->part == "target") t0 = &r;
+    if (r.cull->part != "table" || !r.cull->diff->allowance_ratio) continue;
+    table_measured = true;
+    table_ratio = std::max(table_ratio, *r.cull->diff->allowance_ratio);
+    table_ok = table_ok && r.cull->diff->over_allowance == 0 && r.cull->diff->nonfinite == 0;
+  }
+  const std::string target_what = std::to_string(opt.target_lights) + " ranged lights, " +
+                                  target_image.size() + ", " + mode.name;
+  info.targets.push_back(
+      target("culling_target_speedup",
+             "culled T = 0 >= 20x unculled, whole shade() calls (" + target_what + ")",
+             t0 ? t0->cull->speedup : std::nullopt, 20.0, "x", ">="));
+  const bool t0_ok = t0 && t0->cull->diff->over_allowance == 0 && t0->cull->diff->nonfinite == 0;
+  info.targets.push_back(target(
+      "culling_target_equal_within_precision_bound",
+      "culled T = 0 equals unculled within the " + mode.name + " bound: max |diff| / bound <= 1",
+      t0 ? t0->cull->diff->allowance_ratio : std::nullopt, 1.0, "", "<=", t0_ok));
+  info.targets.push_back(target("culling_table_within_allowance",
+                                "every table row within T + the " + mode.name +
+                                    " bound of unculled: max |diff| / (T + bound) <= 1",
+                                table_measured ? std::optional<double>(table_ratio) : std::nullopt,
+                                1.0, "", "<=", table_ok));
+
+  Json& h = info.header;
+  h["tool"] = "clshade-bench";
+  h["mode"] = "culling";
+  h["device"] = device_json(dev);
+  h["driver"] = dev.driver_version;
+  h["cpu_model"] = cpu_model();
+  h["cpu_threads"] = std::thread::hardware_concurrency();
+  h["command_line"] = cmdline;
+  h["repetitions"] = opt.repetitions;
+  h["warmup"] = opt.warmup;
+  h["modes"] = Json::array({mode.name});
+  h["cull_tile_size"] = opt.cull_tile_size;
+  h["scene"] =
+      "the demo G-buffer (render_demo_gbuffer) with scenes/default.json's materials, eye, "
+      "ambient and specular model; its own lights replaced by generated ones";
+  h["lights"] =
+      "alternately point and spot lights from one seeded stream, uniform over x, z in [-8, 8] "
+      "(the demo's ground square) and y in [0.25, 3]; attenuation (1, 0, 1); spots aimed down, "
+      "tilted up to ~30 degrees, cutoff 30 to 60 degrees, integer exponent 2 to 16; colours random "
+      "in "
+      "[0.5, 1] per channel times a level: 0.06 for the ranged lights, 150 / count for the "
+      "unranged sets (the same total at every count); no light ambient";
+  h["rates"] =
+      "sample_lights_per_s = shaded samples x every light of the scene / median "
+      "ShadeStats::total_seconds (whole Shader::shade calls: tiling and light lists "
+      "included); kernel_sample_lights_per_s the same over the median kernel time; "
+      "speedup_vs_unculled the ratio of median total seconds; the unculled run of each light "
+      "set is measured once, in the same rounds, and repeated in each of its rows";
+  h["errors"] =
+      "culled against unculled on the last run's rgb: max_abs_diff_vs_unculled over every "
+      "channel (_rgb per channel); diff_allowance_ratio = max |culled - unculled| / "
+      "(cull_threshold + the mode's bound at |unculled|, docs/NUMERICS.md, p the scene's "
+      "largest exponent); no double reference (its cost grows with the light count)";
+  h["precision_bound_exponent"] = largest_exponent(*groups.front().scene);
+  h["range_scale"] = range_scale;
+  h["range_factor"] = Json::array({kRangeFactorLow, kRangeFactorHigh});
+  auto part_json = [&](const Image& im, const std::string& description) {
+    Json p;
+    p["description"] = description;
+    p["image"] = im.size();
+    p["samples"] = im.g.samples.size();
+    p["shaded_samples"] = im.shaded.size();
+    return p;
+  };
+  Json& target_part = h["target"] = part_json(
+      target_image, std::to_string(opt.target_lights) +
+                        " point and spot lights with ranges chosen for about " +
+                        std::to_string(static_cast<int>(kCullingTargetReach)) +
+                        " lights within range of a sample; culled at T = 0 against unculled");
+  target_part["light_count"] = opt.target_lights;
+  target_part["reached_lights_per_sample"] = reach.mean;
+  target_part["reached_lights_min"] = reach.min;
+  target_part["reached_lights_max"] = reach.max;
+  target_part["reach_test_seconds"] = reach.seconds;
+  target_part["cull_thresholds"] = Json::array({0.0});
+  Json& table_part = h["table"] =
+      part_json(table_image,
+                "lights without ranges at each count against the thresholds, and the "
+                "target's ranged lights on the same image for comparison");
+  table_part["light_counts"] = opt.light_counts;
+  table_part["cull_thresholds"] = kTableThresholds;
+  table_part["ranged_light_count"] = opt.target_lights;
+  table_part["reached_lights_per_sample"] = table_reach.mean;
+  table_part["reached_lights_min"] = table_reach.min;
+  table_part["reached_lights_max"] = table_reach.max;
+  h["run_seconds"] = seconds_since(t_start);
+  h["load_average_start"] = load_start;
+  h["load_average_end"] = load_average();
+
+  if (opt.json) {
+    std::cout << to_json(info, results).dump(2) << "\n";
+  } else if (opt.csv) {
+    print_csv(std::cout, results);
+  } else {
+    print_culling_table(std::cout, info, results);
+    std::cout << "\nrun time " << h["run_seconds"].get<double>() << " s\n";
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace clshade::bench
