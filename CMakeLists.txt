@@ -40,6 +40,7 @@ add_library(clshade
   host/lib/device.cpp
   host/lib/program_cache.cpp
   host/lib/disk_cache.cpp
+  host/lib/cull.cpp
   host/lib/features.cpp
   host/lib/shader.cpp
   host/lib/reference.cpp
@@ -57,7 +58,8 @@ target_include_directories(clshade
 target_compile_definitions(clshade PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 # OpenCL is public because opencl_interop.hpp exposes cl_mem; the other dependencies stay private.
-target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json glm::glm)
+target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json glm::glm
+  Threads::Threads)
 target_compile_options(clshade PRIVATE -Wall -Wextra)
 set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -4,6 +4,7 @@ find_dependency(OpenCL)
 find_dependency(OpenImageIO CONFIG)
 find_dependency(nlohmann_json CONFIG)
 find_dependency(glm CONFIG)
+find_dependency(Threads)
 
 # Debian 12's OpenImageIO package names /usr/include/opencv4 as an include directory even when
 # OpenCV is not installed, which CMake rejects. Keep only the directories that exist.

@@ -24,15 +24,17 @@ typedef std::uint32_t clshade_u32;
  *             spot: the unit cone axis normalize(d); point: unused
  *   cos_cutoff  spot: cos(cutoff), exactly 0 at 90 and 1 at 0 degrees
  *   has_cone  spot: 1 when cutoff < 180, 0 when the cone is off (spot factor 1)
- *   has_ambient  1 when the light's own ambient colour is not zero */
+ *   has_ambient  1 when the light's own ambient colour is not zero
+ *   inv_range2 / has_range  point and spot lights with a range R: 1 / R^2 (capped at the
+ *             largest finite value) and 1; the window is clamp(1 - (d^2 / R^2)^2, 0, 1)^2 */
 #define CLSHADE_DEFINE_LIGHT(NAME, REAL)                    \
   typedef struct {                                          \
     REAL pos_x, pos_y, pos_z, cos_cutoff;                   \
     REAL dir_x, dir_y, dir_z, spot_exponent;                \
     REAL color_r, color_g, color_b, att_c;                  \
     REAL ambient_r, ambient_g, ambient_b, att_l;            \
-    REAL att_q, reserved0, reserved1, reserved2;            \
-    clshade_u32 type, has_cone, has_ambient, reserved4;     \
+    REAL att_q, inv_range2, reserved1, reserved2;           \
+    clshade_u32 type, has_cone, has_ambient, has_range;     \
     clshade_u32 reserved5, reserved6, reserved7, reserved8; \
   } NAME
 

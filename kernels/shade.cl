@@ -50,9 +50,12 @@
 #define CLSHADE_ATT_QUADRATIC 4u /* (0, 0, k_q) */
 
 /* The specialised kernel (host/lib/features.cpp) also gets
- *   CLSHADE_SPECIALISED, CLSHADE_SPEC, CLSHADE_POW, and
- *   CLSHADE_LIGHT_GROUPS(X) = X(count, offset, kind, form, cone) ... for each non-empty group
- *   of lights, in the order they are packed in the light buffer. */
+ *   CLSHADE_SPECIALISED, CLSHADE_SPEC, CLSHADE_POW, CLSHADE_GROUP_COUNT and
+ *   CLSHADE_LIGHT_GROUPS(X) = X(group, count, offset, kind, form, cone, ranged) ... for each
+ *   non-empty group of lights, in the order they are packed in the light buffer. */
+#ifndef CLSHADE_GROUP_COUNT
+#define CLSHADE_GROUP_COUNT 1u /* the generic kernel: one group of every light */
+#endif
 
 /* Flags (the `flags` kernel argument); must match host/lib/shader.cpp. */
 #define CLSHADE_FLAG_BLINN 1u

@@ -57,7 +57,7 @@ typedef struct {
  * every call of the specialised kernel (CLSHADE_ATT_* and CLSHADE_SPEC_* in shade.cl). */
 static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_ptr,
                                          const uint kind, const uint form, const int cone,
-                                         const uint spec, const uint pow_mode,
+                                         const int ranged, const uint spec, const uint pow_mode,
                                          const CLSHADE_FN(sample_t) * smp,
                                          CLSHADE_FN(sums_t) * acc) {
   const light_t light = *light_ptr;
@@ -110,6 +110,13 @@ static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_
                               ? light.att_c + light.att_l * dist
                               : light.att_c + light.att_l * dist + (light.att_q * dist) * dist;
       weight = (REAL)1 / fmax(denom, (REAL)CLSHADE_ATT_DENOM_MIN);
+    }
+    if (ranged) {
+      /* The range window clamp(1 - (d / R)^4, 0, 1)^2, from d^2 / R^2: exactly 0 at and beyond
+       * the range (an overflowed d^2 gives 1 - inf, clamped to 0), 1 at d = 0. */
+      const realv t = dist2 * light.inv_range2;
+      const realv w = fmax((REAL)1 - t * t, (REAL)0);
+      weight *= w * w;
     }
     if (cone) {
       /* cos of the angle between the cone axis and the ray from the light to the sample;
@@ -175,7 +182,9 @@ __kernel void KERNEL_NAME(
     const uint material_count, __global const material_t* restrict materials,
     const uint light_count, __global const light_t* restrict lights, const frame_t frame,
     const uint flags, __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
-    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular) {
+    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular,
+    __global const uint* restrict tile_starts, __global const uint* restrict tile_lights,
+    const ulong tile_base, const uint tile_shift) {
   const ulong local_first = (ulong)get_global_id(0) * W;
   /* The global size is padded to a whole number of work-groups; the host hands the vector
    * kernel only whole groups of W samples and the scalar kernel the rest. */
@@ -284,31 +293,49 @@ __kernel void KERNEL_NAME(
   acc.dif_r = acc.dif_g = acc.dif_b = (realv)(REAL)0;
   acc.spe_r = acc.spe_g = acc.spe_b = (realv)(REAL)0;
 
+  /* Light culling (host/lib/cull.cpp): the samples come in tiles of 2^tile_shift, and tile t
+   * evaluates, for each light group g, the lights tile_lights[tile_starts[t (G + 1) + g] ..
+   * tile_starts[t (G + 1) + g + 1]). The W samples of a work-item always share a tile. Without
+   * culling (no tile_starts) every light is evaluated. */
+  const int culled = tile_starts != 0;
+  const ulong tile_row =
+      culled ? ((tile_base + s) >> tile_shift) * (ulong)(CLSHADE_GROUP_COUNT + 1u) : 0ul;
 #ifdef CLSHADE_SPECIALISED
   (void)light_count;
   (void)flags;
   /* One loop per group of lights, in the order the host packed them (host/lib/features.cpp). */
-#define CLSHADE_GROUP(count, offset, kind, form, cone)                          \
-  for (uint li = (offset); li < (offset) + (count); ++li) CLSHADE_FN(add_light) \
-  (lights + li, (kind), (form), (cone), CLSHADE_SPEC, CLSHADE_POW, &smp, &acc);
+#define CLSHADE_GROUP(group, count, offset, kind, form, cone, ranged)                         \
+  {                                                                                           \
+    const uint begin_ = culled ? tile_starts[tile_row + (group)] : (offset);                  \
+    const uint end_ = culled ? tile_starts[tile_row + (group) + 1u] : (offset) + (count);     \
+    for (uint k_ = begin_; k_ < end_; ++k_) {                                                 \
+      const uint li = culled ? tile_lights[k_] : k_;                                          \
+      CLSHADE_FN(add_light)                                                                   \
+      (lights + li, (kind), (form), (cone), (ranged), CLSHADE_SPEC, CLSHADE_POW, &smp, &acc); \
+    }                                                                                         \
+  }
   CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
 #undef CLSHADE_GROUP
 #else
-  /* Generic: the kind and the cone come from each light, the rest from the flags. */
+  /* Generic: the kind, cone and range come from each light, the rest from the flags. */
   const uint spec = (flags & CLSHADE_FLAG_SPECULAR) == 0u ? CLSHADE_SPEC_NONE
                     : (flags & CLSHADE_FLAG_BLINN) != 0u  ? CLSHADE_SPEC_BLINN
                                                           : CLSHADE_SPEC_PHONG;
-  for (uint li = 0; li < light_count; ++li) {
+  const uint begin = culled ? tile_starts[tile_row] : 0u;
+  const uint end = culled ? tile_starts[tile_row + 1u] : light_count;
+  for (uint k = begin; k < end; ++k) {
+    const uint li = culled ? tile_lights[k] : k;
     const uint kind = lights[li].type;
     const int cone = lights[li].has_cone != 0u;
+    const int ranged = lights[li].has_range != 0u;
     if (kind == CLSHADE_LIGHT_DIRECTIONAL) {
       CLSHADE_FN(add_light)
-      (lights + li, CLSHADE_LIGHT_DIRECTIONAL, CLSHADE_ATT_GENERAL, 0, spec, CLSHADE_POW_ANY, &smp,
-       &acc);
+      (lights + li, CLSHADE_LIGHT_DIRECTIONAL, CLSHADE_ATT_GENERAL, 0, 0, spec, CLSHADE_POW_ANY,
+       &smp, &acc);
     } else {
       CLSHADE_FN(add_light)
-      (lights + li, CLSHADE_LIGHT_POINT, CLSHADE_ATT_GENERAL, cone, spec, CLSHADE_POW_ANY, &smp,
-       &acc);
+      (lights + li, CLSHADE_LIGHT_POINT, CLSHADE_ATT_GENERAL, cone, ranged, spec, CLSHADE_POW_ANY,
+       &smp, &acc);
     }
   }
 #endif

@@ -73,7 +73,7 @@ TEST(Features, MatteSceneWithOneSunHasNoSpecularAndOneGroup) {
   d.lights = {sun};
   const std::string defines = scene_features(Scene(d), true).defines;
   EXPECT_NE(defines.find("CLSHADE_SPEC=CLSHADE_SPEC_NONE"), std::string::npos) << defines;
-  EXPECT_NE(defines.find("X(1u,0u,CLSHADE_LIGHT_DIRECTIONAL"), std::string::npos) << defines;
+  EXPECT_NE(defines.find("X(0u,1u,0u,CLSHADE_LIGHT_DIRECTIONAL"), std::string::npos) << defines;
   EXPECT_EQ(defines.find("CLSHADE_LIGHT_POINT"), std::string::npos) << defines;
 }
 

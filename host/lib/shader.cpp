@@ -8,12 +8,15 @@
 #include <cmath>
 #include <cstddef>
 #include <cstring>
+#include <limits>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
 #include "clshade/errors.hpp"
 #include "clshade/opencl_interop.hpp"
 #include "context_impl.hpp"
+#include "cull.hpp"
 #include "features.hpp"
 #include "layout.h"
 #include "program_cache.hpp"
@@ -78,6 +81,13 @@ std::vector<LightT> pack_lights(const Scene& scene, const std::vector<std::size_
                                               : CLSHADE_LIGHT_SPOT;
     p.has_cone = (l.type == LightType::Spot && l.cutoff != 180.0f) ? 1u : 0u;
     p.has_ambient = (l.ambient[0] > 0 || l.ambient[1] > 0 || l.ambient[2] > 0) ? 1u : 0u;
+    if (l.type != LightType::Directional && l.range > 0.0f) {
+      // 1 / R^2 in double, capped so that a tiny range never makes 0 * inf at d = 0.
+      const double inv = 1.0 / (static_cast<double>(l.range) * l.range);
+      p.inv_range2 =
+          static_cast<Real>(std::min(inv, static_cast<double>(std::numeric_limits<Real>::max())));
+      p.has_range = 1u;
+    }
     out.push_back(p);
   }
   if (out.empty()) out.push_back(LightT{});  // OpenCL buffers cannot be empty
@@ -242,9 +252,16 @@ void set_mem(cl::Kernel& k, cl_uint i, cl_mem m) {
 
 // Enqueues the vector kernel over the whole groups of W samples and the scalar kernel over the
 // rest (or the scalar kernel over everything). Buffers start at sample `first`.
+// Per-tile light lists on the device (culling); `base` is the chunk's first sample.
+struct RawLists {
+  cl_mem starts = nullptr, lights = nullptr;
+  std::size_t base = 0;
+  cl_uint shift = 0;
+};
+
 void enqueue_shading(Context::Impl& ctx, cl::Program& program, const Plan& plan,
                      const SceneArgs& scene, const RawSamples& in, const RawOutputs& out,
-                     std::vector<cl::Event>& events) {
+                     const RawLists& lists, std::vector<cl::Event>& events) {
   auto enqueue = [&](const char* name, std::size_t first, std::size_t count, std::size_t items,
                      std::size_t local) {
     cl::Kernel k(program, name);
@@ -262,6 +279,10 @@ void enqueue_shading(Context::Impl& ctx, cl::Program& program, const Plan& plan,
     if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg(frame)", err);
     k.setArg(i++, scene.flags);
     for (cl_mem m : {out.rgb, out.ambient, out.diffuse, out.specular}) set_mem(k, i++, m);
+    set_mem(k, i++, lists.starts);
+    set_mem(k, i++, lists.lights);
+    k.setArg(i++, static_cast<cl_ulong>(lists.base));
+    k.setArg(i++, lists.shift);
     events.emplace_back();
     ctx.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(round_up(items, local)),
                                    cl::NDRange(local), nullptr, &events.back());
@@ -422,9 +443,318 @@ double Shader::prepare(const Scene& scene, const ShadeOptions& options) {
   return seconds;
 }
 
+namespace {
+
+unsigned cull_tile_size(const ShadeOptions& options) {
+  return options.cull_tile_size ? options.cull_tile_size : 256u;
+}
+
+// Culling options that are wrong whatever the scene.
+void check_cull_options(const ShadeOptions& options, std::size_t n) {
+  const double t = options.cull_threshold;
+  if (std::isnan(t) || t == std::numeric_limits<double>::infinity())
+    throw InputError("cull threshold " + std::to_string(t) + " is not a finite number");
+  if (t < 0) return;
+  const unsigned size = cull_tile_size(options);
+  if (size < 16 || size > 4096 || (size & (size - 1)) != 0)
+    throw InputError("cull tile size " + std::to_string(size) +
+                     " is not a power of two in [16, 4096]");
+  if (options.image_width > 0 && n % options.image_width != 0)
+    throw InputError("image width " + std::to_string(options.image_width) +
+                     " does not divide the " + std::to_string(n) + " samples");
+}
+
+// Culling can leave a light out only where some light is positional and, at T = 0, has a range.
+bool culling_applies(const ShadeOptions& options, const Scene& scene) {
+  if (!(options.cull_threshold >= 0)) return false;
+  bool positional = false, ranged = false;
+  for (const Light& l : scene.lights()) {
+    if (l.type == LightType::Directional) continue;
+    positional = true;
+    ranged = ranged || l.range > 0.0f;
+  }
+  return positional && (options.cull_threshold > 0 || ranged);
+}
+
+// Shades `samples` (the whole call, or the tiled batch of a culled call) in chunks.
+void dispatch(Context::Impl& ctx, cl::Program& program, const Plan& plan, const Scene& scene,
+              const SceneFeatures& features, const Samples& samples, const Outputs& out,
+              const ShadeOptions& options, bool rebase_samples, const std::array<double, 3>& origin,
+              const TileLists* lists, unsigned tile_size, ShadeStats& stats,
+              std::chrono::steady_clock::time_point t0) {
+  const std::size_t n = samples.size();
+  const bool dbl = plan.precision == Precision::Reference;
+  const bool half = options.half_storage;
+  const bool cpu = ctx.info.is_cpu;
+  const SceneArgs scene_args = upload_scene(ctx, scene, dbl, features);
+  cl::Buffer list_starts, list_lights;
+  cl_uint tile_shift = 0;
+  if (lists) {
+    auto list_buffer = [&](const std::vector<std::uint32_t>& v) {
+      return cl::Buffer(ctx.context,
+                        CL_MEM_READ_ONLY | (cpu ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                        v.size() * sizeof(v[0]), const_cast<std::uint32_t*>(v.data()));
+    };
+    list_starts = list_buffer(lists->starts);
+    list_lights = list_buffer(lists->lights);
+    while ((1u << tile_shift) < tile_size) ++tile_shift;
+  }
+  float* user_out[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
+  bool wanted[4];
+  for (int i = 0; i < 4; ++i) wanted[i] = user_out[i] || (i == 0 && out.rgb_double);
+
+  // Chunk size: as many samples as the memory budget holds, a whole number of vector groups
+  // so that every sample meets the same kernel as in a single dispatch.
+  const std::size_t in_bytes = half ? 2 : 4, out_bytes = dbl ? 8 : half ? 2 : 4;
+  std::size_t per_sample = 6 * in_bytes + (samples.material_u32 ? 4 : 0) +
+                           (samples.material_u16 ? 2 : 0) + (samples.mask ? 1 : 0);
+  for (bool w : wanted) per_sample += w ? 3 * out_bytes : 0;
+  std::size_t budget = options.memory_budget_bytes
+                           ? options.memory_budget_bytes
+                           : std::max<std::size_t>(ctx.info.max_alloc_bytes / 4, 1 << 20);
+  // Chunks hold whole tiles, so that tile t is samples [t * size, (t + 1) * size) everywhere.
+  const std::size_t granule =
+      std::max<std::size_t>(plan.width * plan.local_vector, lists ? tile_size : 1);
+  std::size_t chunk = std::max<std::size_t>(budget / per_sample / granule, 1) * granule;
+  chunk = std::min(chunk, n);
+
+  // Planar float input straight from the caller on CPU devices: no copy at all.
+  const bool direct_in = cpu && !half;
+  // On CPU devices float32 results go straight into the caller's arrays (inputs are
+  // validated first, so a rejected call still writes nothing).
+  const bool direct_out = cpu && !dbl && !half;
+  const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
+
+  // With a single chunk (the usual case) device-side buffers are reused across calls.
+  const bool single_chunk = chunk >= n;
+  auto scratch = [&](int slot, std::size_t bytes, cl_mem_flags flags) {
+    if (!single_chunk) return cl::Buffer(ctx.context, flags, bytes);
+    auto it = ctx.scratch.find(slot);
+    if (it == ctx.scratch.end() || it->second.getInfo<CL_MEM_SIZE>() < bytes ||
+        it->second.getInfo<CL_MEM_FLAGS>() != flags) {
+      ctx.scratch[slot] = cl::Buffer(ctx.context, flags, bytes);
+    }
+    return ctx.scratch[slot];
+  };
+  auto staged_input = [&](int slot, void* p, std::size_t bytes) {
+    cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
+    ctx.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
+    return b;
+  };
+  auto read_only = [&](void* p, std::size_t bytes, bool host_ptr) {
+    return cl::Buffer(ctx.context,
+                      CL_MEM_READ_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                      bytes, p);
+  };
+
+  std::vector<Chunk> chunks;
+  chunks.reserve((n + chunk - 1) / chunk);
+  std::vector<cl::Event> events;
+  for (std::size_t first = 0; first < n; first += chunk) {
+    chunks.emplace_back();
+    Chunk& c = chunks.back();
+    c.first = first;
+    c.count = std::min(chunk, n - first);
+    const std::size_t m = c.count;
+    // Staging happens on the host while the device works on the previous chunk.
+    for (int a = 0; a < 2; ++a) {
+      const Vec3Input& v = *vecs[a];
+      const float* src[3] = {v.x, v.y, v.z};
+      const bool rebase = a == 0 && rebase_samples;
+      if (!v.is_planar() || half || rebase) {
+        float xyz[3];
+        for (int k = 0; k < 3; ++k) {
+          if (half) c.half_planes[3 * a + k].resize(m);
+          if (!v.is_planar() || rebase) c.planes[3 * a + k].resize(m);
+        }
+        for (std::size_t i = 0; i < m; ++i) {
+          v.get(first + i, xyz);
+          if (rebase)
+            for (int k = 0; k < 3; ++k)
+              xyz[k] = static_cast<float>(static_cast<double>(xyz[k]) - origin[k]);
+          for (int k = 0; k < 3; ++k) {
+            if (half) {
+              c.half_planes[3 * a + k][i] = to_half(xyz[k]);
+            } else {
+              c.planes[3 * a + k][i] = xyz[k];
+            }
+          }
+        }
+      }
+      for (int k = 0; k < 3; ++k) {
+        const int p = 3 * a + k;
+        if (half) {
+          c.in[p] = staged_input(p, c.half_planes[p].data(), m * 2);
+        } else if (v.is_planar() && !rebase) {
+          c.in[p] = read_only(const_cast<float*>(src[k] + first), m * 4, direct_in);
+        } else {
+          c.in[p] = read_only(c.planes[p].data(), m * 4, cpu);
+        }
+      }
+    }
+    if (samples.material_u32)
+      c.mat32 = read_only(const_cast<std::uint32_t*>(samples.material_u32 + first), m * 4, cpu);
+    if (samples.material_u16)
+      c.mat16 = read_only(const_cast<std::uint16_t*>(samples.material_u16 + first), m * 2, cpu);
+    if (samples.mask) c.mask = read_only(const_cast<std::uint8_t*>(samples.mask + first), m, cpu);
+    for (int i = 0; i < 4; ++i) {
+      if (!wanted[i]) continue;
+      if (direct_out) {
+        c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
+                              3 * m * sizeof(float), user_out[i] + 3 * first);
+      } else {
+        c.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
+      }
+    }
+    RawSamples raw{m,         c.in[0](), c.in[1](), c.in[2](), c.in[3](),
+                   c.in[4](), c.in[5](), c.mat32(), c.mat16(), c.mask()};
+    RawOutputs raw_out{c.out[0](), c.out[1](), c.out[2](), c.out[3]()};
+    const RawLists raw_lists{list_starts(), list_lights(), first, tile_shift};
+    enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, raw_lists, events);
+    // Results come back after the kernels, in queue order, without blocking the host.
+    for (int i = 0; i < 4; ++i) {
+      if (!wanted[i] || direct_out) continue;
+      void* dst;
+      if (dbl) {
+        c.double_out[i].resize(3 * m);
+        dst = c.double_out[i].data();
+      } else if (half) {
+        c.half_out[i].resize(3 * m);
+        dst = c.half_out[i].data();
+      } else {
+        dst = user_out[i] + 3 * first;
+      }
+      ctx.queue.enqueueReadBuffer(c.out[i], CL_FALSE, 0, 3 * m * out_bytes, dst);
+    }
+  }
+  stats.kernel_seconds = kernel_seconds(ctx, events, t0);
+  for (Chunk& c : chunks) {
+    for (int i = 0; i < 4; ++i) {
+      if (!wanted[i]) continue;
+      if (direct_out) {
+        // Mapping makes the device's writes visible in the host array (no copy on CPUs).
+        void* p = ctx.queue.enqueueMapBuffer(c.out[i], CL_TRUE, CL_MAP_READ, 0,
+                                             3 * c.count * sizeof(float));
+        ctx.queue.enqueueUnmapMemObject(c.out[i], p);
+      }
+    }
+  }
+  ctx.queue.finish();
+  for (Chunk& c : chunks) {
+    const std::size_t base = 3 * c.first, len = 3 * c.count;
+    for (int i = 0; i < 4; ++i) {
+      if (!c.double_out[i].empty()) {
+        if (i == 0 && out.rgb_double)
+          std::copy(c.double_out[i].begin(), c.double_out[i].end(), out.rgb_double + base);
+        if (user_out[i])
+          for (std::size_t k = 0; k < len; ++k)
+            user_out[i][base + k] = static_cast<float>(c.double_out[i][k]);
+      }
+      if (!c.half_out[i].empty())
+        for (std::size_t k = 0; k < len; ++k)
+          user_out[i][base + k] = cl_half_to_float(c.half_out[i][k]);
+    }
+  }
+}
+
+// The culled path: the shaded samples in tile order, one light list per tile, shading into
+// staging arrays in that order, then scattered back. Masked-out and non-finite samples are not
+// tiled at all; they get 0. Nothing reaches `out` before every kernel has finished.
+void shade_culled(Context::Impl& ctx, cl::Program& program, const Plan& plan, const Scene& scene,
+                  const SceneFeatures& features, const Samples& samples, const Outputs& out,
+                  const ShadeOptions& options, bool rebase_samples,
+                  const std::array<double, 3>& origin, const double lo[3], const double hi[3],
+                  ShadeStats& stats, std::chrono::steady_clock::time_point t0) {
+  const auto tc = std::chrono::steady_clock::now();
+  const std::size_t n = samples.size();
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw InputError("light culling takes at most 2^32 - 1 samples per call");
+  const unsigned tile_size = cull_tile_size(options);
+  const std::vector<std::uint32_t> order =
+      tile_order(samples, options.image_width, tile_size, lo, hi);
+  const std::size_t m = order.size();
+
+  // Planar copies in tile order, rebased in double when asked.
+  std::vector<float> planes[6];
+  for (auto& p : planes) p.resize(m);
+  std::vector<std::uint32_t> materials;
+  if (samples.has_materials()) materials.resize(m);
+  for (std::size_t j = 0; j < m; ++j) {
+    const std::size_t i = order[j];
+    float p[3], nn[3];
+    samples.positions.get(i, p);
+    samples.normals.get(i, nn);
+    for (int k = 0; k < 3; ++k) {
+      planes[k][j] =
+          rebase_samples ? static_cast<float>(static_cast<double>(p[k]) - origin[k]) : p[k];
+      planes[3 + k][j] = nn[k];
+    }
+    if (!materials.empty()) materials[j] = samples.material(i);
+  }
+  const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
+                           {planes[3].data(), planes[4].data(), planes[5].data()},
+                           m};
+  const TileLists lists = build_tile_lists(scene, features, tiled, tile_size,
+                                           options.cull_threshold, options.cull_normal_cone);
+  stats.cull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  stats.tiles = lists.tiles;
+  stats.mean_lights = lists.mean_lights;
+  stats.cull_bound = lists.max_dropped_bound;
+
+  // Staging outputs in tile order.
+  float* user_out[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
+  std::vector<float> staged[4];
+  std::vector<double> staged_double;
+  Outputs inner;
+  inner.size = m;
+  float** inner_out[4] = {&inner.rgb, &inner.ambient, &inner.diffuse, &inner.specular};
+  for (int i = 0; i < 4; ++i) {
+    if (!user_out[i] && !(i == 0 && out.rgb_double)) continue;
+    staged[i].resize(3 * std::max<std::size_t>(m, 1));
+    *inner_out[i] = staged[i].data();
+  }
+  if (out.rgb_double) {
+    staged_double.resize(3 * std::max<std::size_t>(m, 1));
+    inner.rgb_double = staged_double.data();
+  }
+  if (m > 0) {
+    Samples tiled_samples;
+    tiled_samples.positions =
+        Vec3Input::planar(planes[0].data(), planes[1].data(), planes[2].data(), m);
+    tiled_samples.normals =
+        Vec3Input::planar(planes[3].data(), planes[4].data(), planes[5].data(), m);
+    if (!materials.empty()) {
+      tiled_samples.material_u32 = materials.data();
+      tiled_samples.material_count = m;
+    }
+    dispatch(ctx, program, plan, scene, features, tiled_samples, inner, options, false, origin,
+             &lists, tile_size, stats, t0);
+  }
+
+  // Scatter. Samples that were not tiled are 0.
+  for (int i = 0; i < 4; ++i) {
+    if (!user_out[i]) continue;
+    std::fill(user_out[i], user_out[i] + 3 * n, 0.0f);
+    for (std::size_t j = 0; j < m; ++j)
+      for (int k = 0; k < 3; ++k) user_out[i][3 * order[j] + k] = staged[i][3 * j + k];
+  }
+  if (out.rgb_double) {
+    std::fill(out.rgb_double, out.rgb_double + 3 * n, 0.0);
+    for (std::size_t j = 0; j < m; ++j)
+      for (int k = 0; k < 3; ++k) out.rgb_double[3 * order[j] + k] = staged_double[3 * j + k];
+  }
+  if (out.lights) {
+    std::fill(out.lights, out.lights + n, 0u);
+    for (std::size_t j = 0; j < m; ++j) out.lights[order[j]] = lists.counts[j / tile_size];
+  }
+}
+
+}  // namespace
+
 ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const Outputs& out,
                          const ShadeOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
+  check_cull_options(options, samples_in.size());
   const SampleScan scan = validate_samples(scene_in, samples_in, out, options);
   check_precision_outputs(options, out);
   const std::size_t n = samples_in.size();
@@ -455,165 +785,20 @@ ShadeStats Shader::shade(const Scene& scene_in, const Samples& samples_in, const
   stats.samples = n;
   stats.lights = scene.lights().size();
   stats.vector_width = plan.vector_shape ? plan.width : 1;
+  stats.mean_lights = static_cast<double>(stats.lights);
   cl::Program& program = get_program(ctx, "shade.cl", plan.options, &stats.build_seconds);
 
   return cl_call([&] {
-    const bool dbl = plan.precision == Precision::Reference;
-    const bool half = options.half_storage;
-    const bool cpu = ctx.info.is_cpu;
-    const SceneArgs scene_args = upload_scene(ctx, scene, dbl, features);
-    float* user_out[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
-    bool wanted[4];
-    for (int i = 0; i < 4; ++i) wanted[i] = user_out[i] || (i == 0 && out.rgb_double);
-
-    // Chunk size: as many samples as the memory budget holds, a whole number of vector groups
-    // so that every sample meets the same kernel as in a single dispatch.
-    const std::size_t in_bytes = half ? 2 : 4, out_bytes = dbl ? 8 : half ? 2 : 4;
-    std::size_t per_sample = 6 * in_bytes + (samples.material_u32 ? 4 : 0) +
-                             (samples.material_u16 ? 2 : 0) + (samples.mask ? 1 : 0);
-    for (bool w : wanted) per_sample += w ? 3 * out_bytes : 0;
-    std::size_t budget = options.memory_budget_bytes
-                             ? options.memory_budget_bytes
-                             : std::max<std::size_t>(ctx.info.max_alloc_bytes / 4, 1 << 20);
-    const std::size_t granule = plan.width * plan.local_vector;
-    std::size_t chunk = std::max<std::size_t>(budget / per_sample / granule, 1) * granule;
-    chunk = std::min(chunk, n);
-
-    // Planar float input straight from the caller on CPU devices: no copy at all.
-    const bool direct_in = cpu && !half;
-    // On CPU devices float32 results go straight into the caller's arrays (inputs are
-    // validated first, so a rejected call still writes nothing).
-    const bool direct_out = cpu && !dbl && !half;
-    const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
-
-    // With a single chunk (the usual case) device-side buffers are reused across calls.
-    const bool single_chunk = chunk >= n;
-    auto scratch = [&](int slot, std::size_t bytes, cl_mem_flags flags) {
-      if (!single_chunk) return cl::Buffer(ctx.context, flags, bytes);
-      auto it = ctx.scratch.find(slot);
-      if (it == ctx.scratch.end() || it->second.getInfo<CL_MEM_SIZE>() < bytes ||
-          it->second.getInfo<CL_MEM_FLAGS>() != flags) {
-        ctx.scratch[slot] = cl::Buffer(ctx.context, flags, bytes);
+    if (!culling_applies(options, scene)) {
+      dispatch(ctx, program, plan, scene, features, samples, out, options, rebase_samples, origin,
+               nullptr, 0, stats, t0);
+      if (out.lights) {
+        for (std::size_t i = 0; i < n; ++i)
+          out.lights[i] = samples.masked_out(i) ? 0u : static_cast<std::uint32_t>(stats.lights);
       }
-      return ctx.scratch[slot];
-    };
-    auto staged_input = [&](int slot, void* p, std::size_t bytes) {
-      cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
-      ctx.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
-      return b;
-    };
-    auto read_only = [&](void* p, std::size_t bytes, bool host_ptr) {
-      return cl::Buffer(ctx.context,
-                        CL_MEM_READ_ONLY | (host_ptr ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
-                        bytes, p);
-    };
-
-    std::vector<Chunk> chunks;
-    chunks.reserve((n + chunk - 1) / chunk);
-    std::vector<cl::Event> events;
-    for (std::size_t first = 0; first < n; first += chunk) {
-      chunks.emplace_back();
-      Chunk& c = chunks.back();
-      c.first = first;
-      c.count = std::min(chunk, n - first);
-      const std::size_t m = c.count;
-      // Staging happens on the host while the device works on the previous chunk.
-      for (int a = 0; a < 2; ++a) {
-        const Vec3Input& v = *vecs[a];
-        const float* src[3] = {v.x, v.y, v.z};
-        const bool rebase = a == 0 && rebase_samples;
-        if (!v.is_planar() || half || rebase) {
-          float xyz[3];
-          for (int k = 0; k < 3; ++k) {
-            if (half) c.half_planes[3 * a + k].resize(m);
-            if (!v.is_planar() || rebase) c.planes[3 * a + k].resize(m);
-          }
-          for (std::size_t i = 0; i < m; ++i) {
-            v.get(first + i, xyz);
-            if (rebase)
-              for (int k = 0; k < 3; ++k)
-                xyz[k] = static_cast<float>(static_cast<double>(xyz[k]) - origin[k]);
-            for (int k = 0; k < 3; ++k) {
-              if (half) {
-                c.half_planes[3 * a + k][i] = to_half(xyz[k]);
-              } else {
-                c.planes[3 * a + k][i] = xyz[k];
-              }
-            }
-          }
-        }
-        for (int k = 0; k < 3; ++k) {
-          const int p = 3 * a + k;
-          if (half) {
-            c.in[p] = staged_input(p, c.half_planes[p].data(), m * 2);
-          } else if (v.is_planar() && !rebase) {
-            c.in[p] = read_only(const_cast<float*>(src[k] + first), m * 4, direct_in);
-          } else {
-            c.in[p] = read_only(c.planes[p].data(), m * 4, cpu);
-          }
-        }
-      }
-      if (samples.material_u32)
-        c.mat32 = read_only(const_cast<std::uint32_t*>(samples.material_u32 + first), m * 4, cpu);
-      if (samples.material_u16)
-        c.mat16 = read_only(const_cast<std::uint16_t*>(samples.material_u16 + first), m * 2, cpu);
-      if (samples.mask) c.mask = read_only(const_cast<std::uint8_t*>(samples.mask + first), m, cpu);
-      for (int i = 0; i < 4; ++i) {
-        if (!wanted[i]) continue;
-        if (direct_out) {
-          c.out[i] = cl::Buffer(ctx.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
-                                3 * m * sizeof(float), user_out[i] + 3 * first);
-        } else {
-          c.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
-        }
-      }
-      RawSamples raw{m,         c.in[0](), c.in[1](), c.in[2](), c.in[3](),
-                     c.in[4](), c.in[5](), c.mat32(), c.mat16(), c.mask()};
-      RawOutputs raw_out{c.out[0](), c.out[1](), c.out[2](), c.out[3]()};
-      enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, events);
-      // Results come back after the kernels, in queue order, without blocking the host.
-      for (int i = 0; i < 4; ++i) {
-        if (!wanted[i] || direct_out) continue;
-        void* dst;
-        if (dbl) {
-          c.double_out[i].resize(3 * m);
-          dst = c.double_out[i].data();
-        } else if (half) {
-          c.half_out[i].resize(3 * m);
-          dst = c.half_out[i].data();
-        } else {
-          dst = user_out[i] + 3 * first;
-        }
-        ctx.queue.enqueueReadBuffer(c.out[i], CL_FALSE, 0, 3 * m * out_bytes, dst);
-      }
-    }
-    stats.kernel_seconds = kernel_seconds(ctx, events, t0);
-    for (Chunk& c : chunks) {
-      for (int i = 0; i < 4; ++i) {
-        if (!wanted[i]) continue;
-        if (direct_out) {
-          // Mapping makes the device's writes visible in the host array (no copy on CPUs).
-          void* p = ctx.queue.enqueueMapBuffer(c.out[i], CL_TRUE, CL_MAP_READ, 0,
-                                               3 * c.count * sizeof(float));
-          ctx.queue.enqueueUnmapMemObject(c.out[i], p);
-        }
-      }
-    }
-    ctx.queue.finish();
-    for (Chunk& c : chunks) {
-      const std::size_t base = 3 * c.first, len = 3 * c.count;
-      for (int i = 0; i < 4; ++i) {
-        if (!c.double_out[i].empty()) {
-          if (i == 0 && out.rgb_double)
-            std::copy(c.double_out[i].begin(), c.double_out[i].end(), out.rgb_double + base);
-          if (user_out[i])
-            for (std::size_t k = 0; k < len; ++k)
-              user_out[i][base + k] = static_cast<float>(c.double_out[i][k]);
-        }
-        if (!c.half_out[i].empty())
-          for (std::size_t k = 0; k < len; ++k)
-            user_out[i][base + k] = cl_half_to_float(c.half_out[i][k]);
-      }
+    } else {
+      shade_culled(ctx, program, plan, scene, features, samples, out, options, rebase_samples,
+                   origin, scan.lo, scan.hi, stats, t0);
     }
     stats.total_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -629,6 +814,8 @@ ShadeStats shade_device(Shader& shader, const Scene& scene, const DeviceSamples&
     throw InputError("shade_device: a position or normal buffer is null");
   if (!out.rgb) throw InputError("shade_device: the rgb output buffer is null");
   if (options.half_storage) throw InputError("shade_device: half storage takes host arrays");
+  if (!(options.cull_threshold < 0))
+    throw InputError("shade_device: light culling takes host arrays (Shader::shade)");
   Context::Impl& ctx = shader.context().impl();
   const SceneFeatures features = scene_features(scene, options.specialise);
   const Plan plan = make_plan(ctx.info, options, features);
@@ -644,7 +831,7 @@ ShadeStats shade_device(Shader& shader, const Scene& scene, const DeviceSamples&
                    samples.ny,    samples.nz, samples.material_u32, nullptr,    samples.mask};
     RawOutputs raw_out{out.rgb, out.ambient, out.diffuse, out.specular};
     std::vector<cl::Event> events;
-    enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, events);
+    enqueue_shading(ctx, program, plan, scene_args, raw, raw_out, RawLists{}, events);
     stats.kernel_seconds = kernel_seconds(ctx, events, t0);
     stats.total_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

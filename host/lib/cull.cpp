@@ -1,0 +1,481 @@
+#include "cull.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <thread>
+
+namespace clshade {
+
+namespace {
+
+// ---------------------------------------------------------------------------------------------
+// Tile order
+
+// The 10 low bits of v spread to every third bit.
+std::uint32_t spread_bits(std::uint32_t v) {
+  v &= 0x3ffu;
+  v = (v | (v << 16)) & 0x030000ffu;
+  v = (v | (v << 8)) & 0x0300f00fu;
+  v = (v | (v << 4)) & 0x030c30c3u;
+  v = (v | (v << 2)) & 0x09249249u;
+  return v;
+}
+
+// Stable LSD radix sort of `index` by `key` (30-bit keys, three 10-bit digits).
+void radix_sort(std::vector<std::uint32_t>& key, std::vector<std::uint32_t>& index) {
+  const std::size_t n = key.size();
+  std::vector<std::uint32_t> key2(n), index2(n);
+  for (int shift = 0; shift < 30; shift += 10) {
+    std::array<std::size_t, 1025> count{};
+    for (std::uint32_t k : key) ++count[((k >> shift) & 0x3ffu) + 1];
+    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t d = count[(key[i] >> shift) & 0x3ffu]++;
+      key2[d] = key[i];
+      index2[d] = index[i];
+    }
+    key.swap(key2);
+    index.swap(index2);
+  }
+}
+
+bool shaded(const Samples& s, std::size_t i) {
+  if (s.masked_out(i)) return false;
+  float p[3], n[3];
+  s.positions.get(i, p);
+  s.normals.get(i, n);
+  for (int k = 0; k < 3; ++k)
+    if (!std::isfinite(p[k]) || !std::isfinite(n[k])) return false;
+  return true;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bounds
+
+// Safety margins for the float kernels: a cosine evaluated in float is within about 1e-6 of the
+// exact one for unit vectors, so a cone or a normal hemisphere counts as missed only with this
+// much to spare (docs/CULLING.md).
+constexpr double kCosMargin = 1e-5;
+// The bounds are computed in double; this covers their own rounding.
+constexpr double kBoundScale = 1.0 + 1e-9;
+
+// A cone of directions: unit axis and the cosine and sine of its half-angle (in [0, pi]).
+struct Cone {
+  double axis[3];
+  double cos_half, sin_half;
+};
+
+double dot3(const double a[3], const double b[3]) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+// The largest cos(angle) between any direction of cone `a` and any of cone `b`: the cosine of
+// max(0, angle between the axes - both half-angles).
+double max_cos_between(const Cone& a, const Cone& b) {
+  // Half-angles add: cos and sin of (alpha + beta).
+  const double c = a.cos_half * b.cos_half - a.sin_half * b.sin_half;
+  const double s = a.sin_half * b.cos_half + a.cos_half * b.sin_half;
+  if (s < 0.0) return 1.0;  // together wider than pi: they overlap
+  const double ct = std::max(-1.0, std::min(1.0, dot3(a.axis, b.axis)));
+  if (ct >= c) return 1.0;  // the axes are closer than the half-angles
+  const double st = std::sqrt(std::max(0.0, 1.0 - ct * ct));
+  return ct * c + st * s;  // cos(theta - (alpha + beta))
+}
+
+// What the bound of a light needs from the scene's materials, per colour channel: the largest
+// ambient, diffuse and specular factors.
+struct MaterialMax {
+  double ka[3] = {0, 0, 0}, kd[3] = {0, 0, 0}, ks[3] = {0, 0, 0};
+};
+
+MaterialMax material_max(const Scene& scene) {
+  MaterialMax m;
+  for (const Material& mat : scene.materials()) {
+    for (int c = 0; c < 3; ++c) {
+      m.ka[c] = std::max(m.ka[c], static_cast<double>(mat.ambient[c]));
+      m.kd[c] = std::max(m.kd[c], static_cast<double>(mat.diffuse[c]));
+      m.ks[c] = std::max(m.ks[c], static_cast<double>(mat.specular[c]));
+    }
+  }
+  return m;
+}
+
+// A light, prepared for bounding.
+struct BoundLight {
+  bool directional, has_cone;
+  double pos[3];
+  double dir[3];  // directional: towards the light; spot: the cone axis
+  double cos_cutoff, exponent;
+  double kc, kl, kq;
+  double range;                   // 0: none
+  double amb[3], dif[3], spe[3];  // light colour times the material maxima
+};
+
+BoundLight prepare(const Light& l, const MaterialMax& m) {
+  BoundLight b{};
+  b.directional = l.type == LightType::Directional;
+  b.has_cone = l.type == LightType::Spot && l.cutoff != 180.0f;
+  const double dir[3] = {l.direction[0], l.direction[1], l.direction[2]};
+  const double dl = std::sqrt(dot3(dir, dir));
+  for (int k = 0; k < 3; ++k) {
+    b.pos[k] = l.position[k];
+    b.dir[k] = dl > 0.0 ? (b.directional ? -1.0 : 1.0) * dir[k] / dl : 0.0;
+    b.amb[k] = static_cast<double>(l.ambient[k]) * m.ka[k];
+    b.dif[k] = static_cast<double>(l.color[k]) * m.kd[k];
+    b.spe[k] = static_cast<double>(l.color[k]) * m.ks[k];
+  }
+  b.cos_cutoff = std::sin((90.0 - l.cutoff) * M_PI / 180.0);
+  b.exponent = l.exponent;
+  b.kc = l.attenuation[0];
+  b.kl = l.attenuation[1];
+  b.kq = l.attenuation[2];
+  b.range = b.directional ? 0.0 : static_cast<double>(l.range);
+  return b;
+}
+
+// A box of samples, prepared for bounding.
+struct Box {
+  double lo[3], hi[3];
+  double centre[3], radius;  // bounding sphere
+  bool lit;                  // some sample has a non-zero normal
+  NormalCone normals;
+};
+
+Box make_box(const double lo[3], const double hi[3], bool lit, const NormalCone& cone) {
+  Box b;
+  double r2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    b.lo[k] = lo[k];
+    b.hi[k] = hi[k];
+    b.centre[k] = 0.5 * (lo[k] + hi[k]);
+    const double h = 0.5 * (hi[k] - lo[k]);
+    r2 += h * h;
+  }
+  b.radius = std::sqrt(r2);
+  b.lit = lit;
+  b.normals = cone;
+  return b;
+}
+
+double box_distance(const Box& b, const double p[3]) {
+  double d2 = 0;
+  for (int k = 0; k < 3; ++k) {
+    const double e = std::max({b.lo[k] - p[k], 0.0, p[k] - b.hi[k]});
+    d2 += e * e;
+  }
+  return std::sqrt(d2);
+}
+
+// True when the light's range misses the box: its contribution is exactly zero there.
+bool out_of_range(const BoundLight& l, const Box& b) {
+  return l.range > 0.0 && box_distance(b, l.pos) >= l.range;
+}
+
+// Upper bound of the light's contribution to any channel of any sample in the box.
+double bound(const BoundLight& l, const Box& b, bool use_normal_cone) {
+  double weight = 1.0;          // attenuation x window x spot
+  Cone to_light{};              // directions from the box's samples to the light
+  bool all_directions = false;  // the light is inside the box's bounding sphere
+  if (l.directional) {
+    for (int k = 0; k < 3; ++k) to_light.axis[k] = l.dir[k];
+    to_light.cos_half = 1.0;
+    to_light.sin_half = 0.0;
+  } else {
+    const double d = box_distance(b, l.pos);
+    if (l.range > 0.0 && d >= l.range) return 0.0;
+    const double denom = l.kc + l.kl * d + l.kq * d * d;
+    weight = 1.0 / std::max(denom, static_cast<double>(FLT_MIN));
+    if (l.range > 0.0) {
+      const double t = (d / l.range) * (d / l.range);
+      const double w = std::max(0.0, 1.0 - t * t);
+      weight *= w * w;
+    }
+    double v[3];
+    for (int k = 0; k < 3; ++k) v[k] = l.pos[k] - b.centre[k];
+    const double dist = std::sqrt(dot3(v, v));
+    if (dist <= b.radius * (1.0 + 1e-12) || dist == 0.0) {
+      all_directions = true;
+    } else {
+      for (int k = 0; k < 3; ++k) to_light.axis[k] = v[k] / dist;
+      to_light.sin_half = b.radius / dist;
+      to_light.cos_half = std::sqrt(std::max(0.0, 1.0 - to_light.sin_half * to_light.sin_half));
+    }
+    if (l.has_cone) {
+      // The cone's axis against the rays from the light to the box: the reversed to_light.
+      double cs = 1.0;
+      if (!all_directions) {
+        Cone axis{{l.dir[0], l.dir[1], l.dir[2]}, 1.0, 0.0};
+        Cone rays = to_light;
+        for (double& a : rays.axis) a = -a;
+        cs = max_cos_between(axis, rays);
+      }
+      cs = std::min(1.0, cs + kCosMargin);
+      if (cs <= l.cos_cutoff) return 0.0;  // the cone misses every sample
+      if (l.exponent > 0.0) weight *= std::pow(cs, l.exponent);
+    }
+  }
+  // Largest n.L over the box's normals.
+  double nl = b.lit ? 1.0 : 0.0;
+  if (b.lit && use_normal_cone && b.normals.valid && !all_directions) {
+    const Cone normals{{b.normals.axis[0], b.normals.axis[1], b.normals.axis[2]},
+                       b.normals.cos_half,
+                       b.normals.sin_half};
+    nl = std::min(1.0, max_cos_between(normals, to_light) + kCosMargin);
+    if (nl <= 0.0) nl = 0.0;
+  }
+  const double spec = nl > 0.0 ? 1.0 : 0.0;  // S <= 1 where n.L > 0, else the term is off
+  double worst = 0.0;
+  for (int c = 0; c < 3; ++c) worst = std::max(worst, l.amb[c] + nl * l.dif[c] + spec * l.spe[c]);
+  return weight * worst * kBoundScale;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Tiles
+
+struct TileInfo {
+  std::size_t first, count;
+  Box box;
+};
+
+// Bounding box and normal cone of samples [first, first + count).
+TileInfo tile_info(const TiledSamples& s, std::size_t first, std::size_t count) {
+  double lo[3], hi[3], axis[3] = {0, 0, 0};
+  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = s.p[k][first];
+  std::size_t lit = 0;
+  for (std::size_t i = first; i < first + count; ++i) {
+    double n[3];
+    for (int k = 0; k < 3; ++k) {
+      const double p = s.p[k][i];
+      lo[k] = std::min(lo[k], p);
+      hi[k] = std::max(hi[k], p);
+      n[k] = s.n[k][i];
+    }
+    const double len = std::sqrt(dot3(n, n));
+    if (len > 0.0) {
+      ++lit;
+      for (int k = 0; k < 3; ++k) axis[k] += n[k] / len;
+    }
+  }
+  NormalCone cone;
+  const double alen = std::sqrt(dot3(axis, axis));
+  if (lit > 0 && alen > 1e-3 * static_cast<double>(lit)) {
+    for (double& a : axis) a /= alen;
+    double worst = 1.0;
+    for (std::size_t i = first; i < first + count; ++i) {
+      double n[3] = {s.n[0][i], s.n[1][i], s.n[2][i]};
+      const double len = std::sqrt(dot3(n, n));
+      if (len > 0.0) worst = std::min(worst, dot3(n, axis) / len);
+    }
+    worst = std::max(-1.0, worst - kCosMargin);
+    cone.valid = worst > -1.0;
+    for (int k = 0; k < 3; ++k) cone.axis[k] = axis[k];
+    cone.cos_half = worst;
+    cone.sin_half = std::sqrt(std::max(0.0, 1.0 - worst * worst));
+  }
+  TileInfo t;
+  t.first = first;
+  t.count = count;
+  t.box = make_box(lo, hi, lit > 0, cone);
+  return t;
+}
+
+// One tile's choice: the packed indices it keeps (ascending) and the summed bound it dropped.
+struct Choice {
+  std::vector<std::uint32_t> kept;
+  double dropped = 0.0;
+  bool all = false;  // keeps every light: uses the shared identity list
+};
+
+// Greedy within the budget: lights with the smallest bounds go first. Bounds are binned by
+// their binary exponent relative to the budget; whole bins are dropped while they fit, then
+// lights of the first bin that does not fit, one at a time.
+void choose(const std::vector<std::uint32_t>& candidates, const std::vector<double>& bounds,
+            double budget, Choice& out) {
+  constexpr int kBins = 64;
+  std::array<double, kBins + 1> bin_sum{};
+  auto bin_of = [&](double b) {
+    if (b > budget) return kBins;  // never fits
+    int e;
+    std::frexp(b / budget, &e);  // b / budget in [2^(e-1), 2^e), e <= 1
+    return std::max(0, std::min(kBins - 1, e + kBins - 2));
+  };
+  for (double b : bounds) bin_sum[bin_of(b)] += b;
+  double used = 0.0;
+  int full = 0;  // bins [0, full) are dropped whole
+  while (full < kBins && used + bin_sum[full] <= budget) used += bin_sum[full++];
+  out.kept.clear();
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    const double b = bounds[i];
+    const int bin = bin_of(b);
+    if (bin < full) continue;
+    if (bin == full && full < kBins && used + b <= budget) {
+      used += b;
+      continue;
+    }
+    out.kept.push_back(candidates[i]);
+  }
+  out.dropped = used;
+}
+
+}  // namespace
+
+std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_width,
+                                      unsigned tile_size, const double lo[3], const double hi[3]) {
+  const std::size_t n = samples.size();
+  std::vector<std::uint32_t> order;
+  order.reserve(n);
+  if (image_width > 0) {
+    // Screen tiles of tw x th pixels, tw * th = tile_size, visited row of tiles by row of tiles.
+    int log2 = 0;
+    while ((1u << log2) < tile_size) ++log2;
+    const std::size_t tw = std::size_t{1} << ((log2 + 1) / 2), th = std::size_t{1} << (log2 / 2);
+    const std::size_t height = n / image_width;
+    for (std::size_t ty = 0; ty < height; ty += th)
+      for (std::size_t tx = 0; tx < image_width; tx += tw)
+        for (std::size_t y = ty; y < std::min(ty + th, height); ++y)
+          for (std::size_t x = tx; x < std::min(tx + tw, image_width); ++x) {
+            const std::size_t i = y * image_width + x;
+            if (shaded(samples, i)) order.push_back(static_cast<std::uint32_t>(i));
+          }
+    return order;
+  }
+  std::vector<std::uint32_t> key;
+  key.reserve(n);
+  double scale[3];
+  for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? 1023.0 / (hi[k] - lo[k]) : 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!shaded(samples, i)) continue;
+    float p[3];
+    samples.positions.get(i, p);
+    std::uint32_t code = 0;
+    for (int k = 0; k < 3; ++k) {
+      const double q = std::min(1023.0, std::max(0.0, (p[k] - lo[k]) * scale[k]));
+      code |= spread_bits(static_cast<std::uint32_t>(q)) << k;
+    }
+    key.push_back(code);
+    order.push_back(static_cast<std::uint32_t>(i));
+  }
+  radix_sort(key, order);
+  return order;
+}
+
+double light_bound(const Scene& scene, const Light& light, const double lo[3], const double hi[3],
+                   bool lit, const NormalCone& cone) {
+  return bound(prepare(light, material_max(scene)), make_box(lo, hi, lit, cone), true);
+}
+
+TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
+                           const TiledSamples& samples, unsigned tile_size, double threshold,
+                           bool normal_cone) {
+  TileLists out;
+  const std::size_t light_count = features.light_order.size();
+  const std::size_t groups = features.group_starts.size() - 1;
+  const MaterialMax mat = material_max(scene);
+  std::vector<BoundLight> lights;
+  lights.reserve(light_count);
+  for (std::size_t i : features.light_order) lights.push_back(prepare(scene.lights()[i], mat));
+
+  const std::size_t tiles = (samples.count + tile_size - 1) / tile_size;
+  out.tiles = tiles;
+  // Tiles are visited in blocks of consecutive tiles (spatially close, by the tile order); a
+  // light that is exactly zero over a block's box is not looked at again for its tiles.
+  constexpr std::size_t kBlock = 16;
+  const std::size_t blocks = (tiles + kBlock - 1) / kBlock;
+  std::vector<Choice> choices(tiles);
+
+  auto work = [&](std::size_t block_begin, std::size_t block_end) {
+    std::vector<std::uint32_t> candidates, nonzero;
+    std::vector<double> bounds;
+    for (std::size_t blk = block_begin; blk < block_end; ++blk) {
+      const std::size_t t0 = blk * kBlock, t1 = std::min(tiles, t0 + kBlock);
+      const std::size_t first = t0 * tile_size;
+      const std::size_t last = std::min(samples.count, t1 * tile_size);
+      const TileInfo block = tile_info(samples, first, last - first);
+      candidates.clear();
+      for (std::size_t li = 0; li < light_count; ++li) {
+        const bool zero = threshold > 0.0 ? bound(lights[li], block.box, false) == 0.0
+                                          : out_of_range(lights[li], block.box);
+        if (!zero) candidates.push_back(static_cast<std::uint32_t>(li));
+      }
+      for (std::size_t t = t0; t < t1; ++t) {
+        const std::size_t f = t * tile_size;
+        const TileInfo tile = tile_info(samples, f, std::min(samples.count, f + tile_size) - f);
+        Choice& c = choices[t];
+        if (threshold > 0.0) {
+          // Lights whose bound is zero over the tile (cone or normals missed) drop for free.
+          nonzero.clear();
+          bounds.clear();
+          for (std::uint32_t li : candidates) {
+            const double b = bound(lights[li], tile.box, normal_cone);
+            if (b > 0.0) {
+              nonzero.push_back(li);
+              bounds.push_back(b);
+            }
+          }
+          choose(nonzero, bounds, threshold, c);
+        } else {
+          c.kept.clear();
+          for (std::uint32_t li : candidates)
+            if (!out_of_range(lights[li], tile.box)) c.kept.push_back(li);
+        }
+        // Lists that keep nearly every light are not worth their memory: the tile keeps all.
+        if (c.kept.size() + light_count / 16 >= light_count) {
+          c.all = true;
+          c.dropped = 0.0;
+          c.kept.clear();
+          c.kept.shrink_to_fit();
+        }
+      }
+    }
+  };
+  const unsigned threads =
+      std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
+  if (threads == 1 || blocks < 2) {
+    work(0, blocks);
+  } else {
+    // Interleaved slices of blocks, so that dense and sparse regions spread over the threads.
+    std::vector<std::thread> pool;
+    const std::size_t per = (blocks + threads - 1) / threads;
+    for (unsigned k = 0; k < threads; ++k) {
+      const std::size_t b0 = std::min(blocks, k * per), b1 = std::min(blocks, b0 + per);
+      if (b0 < b1) pool.emplace_back(work, b0, b1);
+    }
+    for (std::thread& th : pool) th.join();
+  }
+
+  // The kernel's layout: the identity list of every light first, then each tile's own list.
+  out.lights.resize(light_count);
+  for (std::size_t i = 0; i < light_count; ++i) out.lights[i] = static_cast<std::uint32_t>(i);
+  out.starts.resize(tiles * (groups + 1));
+  out.counts.resize(tiles);
+  double evaluated = 0.0;
+  for (std::size_t t = 0; t < tiles; ++t) {
+    const Choice& c = choices[t];
+    std::uint32_t* row = out.starts.data() + t * (groups + 1);
+    if (c.all) {
+      for (std::size_t g = 0; g <= groups; ++g)
+        row[g] = static_cast<std::uint32_t>(features.group_starts[g]);
+      out.counts[t] = static_cast<std::uint32_t>(light_count);
+    } else {
+      const std::size_t base = out.lights.size();
+      out.lights.insert(out.lights.end(), c.kept.begin(), c.kept.end());
+      std::size_t k = 0;
+      for (std::size_t g = 0; g <= groups; ++g) {
+        while (k < c.kept.size() && c.kept[k] < features.group_starts[g]) ++k;
+        row[g] = static_cast<std::uint32_t>(base + k);
+      }
+      row[groups] = static_cast<std::uint32_t>(base + c.kept.size());
+      out.counts[t] = static_cast<std::uint32_t>(c.kept.size());
+    }
+    out.max_dropped_bound = std::max(out.max_dropped_bound, c.dropped);
+    const std::size_t f = t * tile_size;
+    evaluated += static_cast<double>(out.counts[t]) *
+                 static_cast<double>(std::min(samples.count, f + tile_size) - f);
+  }
+  out.mean_lights = samples.count ? evaluated / static_cast<double>(samples.count) : 0.0;
+  return out;
+}
+
+}  // namespace clshade

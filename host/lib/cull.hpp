@@ -1,0 +1,59 @@
+// Light culling: spatial tiles of samples and, for each tile, the lights it must evaluate
+// (docs/CULLING.md). Everything here runs on the host; the kernels only read the lists.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "clshade/samples.hpp"
+#include "clshade/scene.hpp"
+#include "features.hpp"
+
+namespace clshade {
+
+// The shaded samples (not masked out, finite) in tile order: consecutive runs of `tile_size`
+// form the tiles. image_width > 0: screen tiles of the row-major image (each a power-of-two
+// rectangle of about tile_size pixels, visited tile by tile); otherwise Morton order of the
+// positions quantised over their bounding box lo..hi.
+std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_width,
+                                      unsigned tile_size, const double lo[3], const double hi[3]);
+
+// Per-tile light lists in the layout the kernel reads: tile t, light group g evaluates
+// lights[starts[t * (G + 1) + g] .. starts[t * (G + 1) + g + 1]) with G the number of groups.
+struct TileLists {
+  std::vector<std::uint32_t> starts;
+  std::vector<std::uint32_t> lights;  // indices into the packed light buffer
+  std::vector<std::uint32_t> counts;  // lights evaluated by each tile
+  std::size_t tiles = 0;
+  double max_dropped_bound = 0.0;  // largest summed bound of a tile's dropped lights
+  double mean_lights = 0.0;        // per sample
+};
+
+// The samples of one tiled batch: planar, in tile order, positions in the frame of `scene`.
+struct TiledSamples {
+  const float* p[3];
+  const float* n[3];
+  std::size_t count;
+};
+
+// Builds the lists for `scene` (lights in the order features.light_order, grouped as
+// features.group_starts). threshold 0 drops only lights whose range misses a tile; > 0 also
+// drops, per tile, the lights with the smallest upper bounds while their sum stays within it.
+TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
+                           const TiledSamples& samples, unsigned tile_size, double threshold,
+                           bool normal_cone);
+
+// One light's largest possible contribution to any output channel of any sample in the box
+// lo..hi, for any of the scene's materials (exposed for tests). `lit` false: no sample of the
+// box has a non-zero normal. With a normal cone (axis unit length, cos/sin of its half-angle)
+// lights behind every normal lose their diffuse and specular terms.
+struct NormalCone {
+  bool valid = false;
+  double axis[3] = {0, 0, 1};
+  double cos_half = -1.0, sin_half = 0.0;
+};
+double light_bound(const Scene& scene, const Light& light, const double lo[3], const double hi[3],
+                   bool lit, const NormalCone& cone);
+
+}  // namespace clshade
