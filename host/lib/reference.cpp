@@ -37,6 +37,28 @@ dvec3 normalize_or_zero(const dvec3& v) {
   return s / glm::length(s);
 }
 
+// The range window (1 - (d/r)^4)^2 for a light of range r > 0 at distance d; 1 without a range.
+// Exactly 0 from d = r on, tested before dividing: d / r reaches 1e83 for a subnormal range, and
+// its fourth power would overflow. Below that, 1 - q^4 is evaluated in one of two forms, each
+// within a few ulp: up to q = 1/2 directly (it is at least 15/16, so nothing cancels, and it is
+// exactly 1 once q^4 is below half an ulp of 1); above, as (1 - q)(1 + q)(1 + q^2) with
+// 1 - q = (r - d) / r, a subtraction that is exact for d in [r/2, r], so the window keeps its
+// relative accuracy where it goes to 0. Both forms give exactly 15/16 at q = 1/2.
+double range_window(double dist, float range) {
+  if (!(range > 0.0f)) return 1.0;
+  const double r = range;
+  if (dist >= r) return 0.0;
+  const double q = dist / r;
+  double base = 0.0;
+  if (q <= 0.5) {
+    const double q2 = q * q;
+    base = 1.0 - q2 * q2;
+  } else {
+    base = (r - dist) / r * (1.0 + q) * (1.0 + q * q);
+  }
+  return base * base;
+}
+
 // One light's contribution, before the per-light terms are summed.
 struct LightTerms {
   dvec3 ambient{0.0};
@@ -58,7 +80,8 @@ LightTerms shade_light(const Light& light, SpecularModel model, const Material& 
     const double kc = light.attenuation[0];
     const double kl = light.attenuation[1];
     const double kq = light.attenuation[2];
-    att = 1.0 / std::max(kc + kl * dist + kq * dist * dist, kFltMin);
+    att = 1.0 / std::max(kc + kl * dist + kq * dist * dist, kFltMin) *
+          range_window(dist, light.range);
 
     if (light.type == LightType::Spot && light.cutoff != 180.0f) {
       const double cs = std::min(-glm::dot(L, normalize_or_zero(to_dvec3(light.direction))), 1.0);
