@@ -137,12 +137,26 @@ TEST(SceneConstructor, AcceptsZeroColoursAndNegativeZero) {
   EXPECT_NO_THROW(Scene s(d));
 }
 
+TEST(SceneConstructor, AcceptsRangesFromZeroToFltMax) {
+  // 0 (and -0) means no range; every positive finite float is a range, subnormals included.
+  for (float range : {0.0f, -0.0f, std::numeric_limits<float>::denorm_min(), 1e-30f, 1.0f, 1e30f,
+                      std::numeric_limits<float>::max()}) {
+    SceneDesc d = valid_desc();
+    d.lights[1].range = range;
+    d.lights[2].range = range;
+    Scene s(d);
+    EXPECT_EQ(s.lights()[1].range, range);
+    EXPECT_EQ(s.lights()[2].range, range);
+  }
+}
+
 // Fields a light type does not use are not part of the format and are not checked.
 TEST(SceneConstructor, IgnoresFieldsTheLightTypeDoesNotUse) {
   SceneDesc d = valid_desc();
   d.lights[0].position = {kNaN, 0.0f, 0.0f};
   d.lights[0].attenuation = {0.0f, 0.0f, 0.0f};
   d.lights[0].cutoff = 120.0f;
+  d.lights[0].range = -kInf;  // directional lights have no distance
   d.lights[1].direction = {0.0f, 0.0f, 0.0f};
   d.lights[1].exponent = -1.0f;
   EXPECT_NO_THROW(Scene s(d));
@@ -246,6 +260,21 @@ const RejectCase kRejectCases[] = {
      "lights[2].exponent: -0.5 is negative"},
     {"InfiniteExponent", [](SceneDesc& d) { d.lights[2].exponent = kInf; },
      "lights[2].exponent: inf is not a finite number"},
+    {"NegativePointRange", [](SceneDesc& d) { d.lights[1].range = -1.0f; },
+     "lights[1].range: -1 is negative"},
+    {"TinyNegativeSpotRange",
+     [](SceneDesc& d) { d.lights[2].range = -std::numeric_limits<float>::denorm_min(); },
+     "lights[2].range: -1e-45 is negative"},
+    {"NaNPointRange", [](SceneDesc& d) { d.lights[1].range = kNaN; },
+     "lights[1].range: nan is not a finite number"},
+    {"InfiniteSpotRange", [](SceneDesc& d) { d.lights[2].range = kInf; },
+     "lights[2].range: inf is not a finite number"},
+    {"SecondPointLightRangeIsChecked",
+     [](SceneDesc& d) {
+       d.lights.push_back(d.lights[1]);
+       d.lights[3].range = -0.5f;
+     },
+     "lights[3].range: -0.5 is negative"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Scene, SceneRejects, ::testing::ValuesIn(kRejectCases),
@@ -283,6 +312,24 @@ TEST(SceneSetLight, RejectsAnInvalidLightAndKeepsTheOld) {
   EXPECT_TRUE(ThrowsInputError([&] { s.set_light(0, l); },
                                "scene: lights[0].color[0]: nan is not a finite number", {}));
   EXPECT_EQ(s.lights()[0].color[0], 1.0f);
+}
+
+TEST(SceneSetLight, ChangesTheRangeAndRejectsABadOneKeepingTheOld) {
+  // Animating a range needs no rebuild, so set_light must check it as the constructor does.
+  Scene s(valid_desc());
+  Light l = point();
+  l.range = 12.5f;
+  s.set_light(1, l);
+  EXPECT_EQ(s.lights()[1].range, 12.5f);
+  l.range = -12.5f;
+  EXPECT_TRUE(ThrowsInputError([&] { s.set_light(1, l); },
+                               "scene: lights[1].range: -12.5 is negative", {}));
+  EXPECT_EQ(s.lights()[1].range, 12.5f);
+  l = spot();
+  l.range = kNaN;
+  EXPECT_TRUE(ThrowsInputError([&] { s.set_light(2, l); },
+                               "scene: lights[2].range: nan is not a finite number", {}));
+  EXPECT_EQ(s.lights()[2].range, 0.0f);
 }
 
 TEST(SceneSetLight, RejectsAnIndexOutOfRange) {

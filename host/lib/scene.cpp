@@ -80,6 +80,8 @@ void validate_light(const Light& l, const std::string& source, const std::string
       fail(source, path + ".attenuation",
            format_vec(l.attenuation) + " has all three coefficients zero");
     }
+    // 0 means no range; any positive float, subnormals included, is a range.
+    check_non_negative(l.range, source, path + ".range");
   }
   if (l.type == LightType::Spot) {
     const std::string cutoff_path = path + ".cutoff";
