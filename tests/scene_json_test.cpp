@@ -89,6 +89,7 @@ void ExpectSameScene(const SceneDesc& a, const SceneDesc& b) {
     ExpectSameVec(x.attenuation, y.attenuation, p + ".attenuation");
     EXPECT_EQ(bits(x.cutoff), bits(y.cutoff)) << p;
     EXPECT_EQ(bits(x.exponent), bits(y.exponent)) << p;
+    EXPECT_EQ(bits(x.range), bits(y.range)) << p << ".range: " << x.range << " vs " << y.range;
   }
 }
 
@@ -181,6 +182,7 @@ TEST(SceneJsonLoad, OptionalKeysTakeTheirDefaults) {
   for (const Light& l : s.lights()) {
     EXPECT_EQ(l.ambient, (Vec3{0.0f, 0.0f, 0.0f}));
     EXPECT_EQ(l.attenuation, (Vec3{0.0f, 0.0f, 1.0f}));
+    EXPECT_EQ(bits(l.range), bits(0.0f));  // no range
   }
   EXPECT_EQ(s.lights()[1].cutoff, 180.0f);
 }
@@ -201,6 +203,28 @@ TEST(SceneJsonLoad, AcceptsTheLargestFloatAsPrinted) {
   EXPECT_TRUE(Contains(
       input_error([] { Scene::from_json_string(with_top_for_eye("[0, 3.4028236e38, 0]"), "s"); }),
       "s: eye[1]: 3.4028236e+38 is outside the float32 range"));
+}
+
+TEST(SceneJsonLoad, ReadsRangesOnPointAndSpotLights) {
+  // Any number that is a positive float: the smallest subnormal, FLT_MAX as printed, integers.
+  const Scene s = Scene::from_json_string(R"({
+    "eye": [0, 0, 0],
+    "materials": [{"name": "m", "diffuse": [1, 1, 1], "shininess": 1}],
+    "lights": [
+      {"type": "point", "position": [0, 0, 0], "color": [1, 1, 1], "range": 10},
+      {"type": "spot", "position": [0, 0, 0], "direction": [0, 0, -1], "color": [1, 1, 1],
+       "cutoff": 30, "exponent": 1, "range": 0.1},
+      {"type": "point", "position": [0, 0, 0], "color": [1, 1, 1], "range": 1e-45},
+      {"type": "spot", "range": 3.4028235e38, "position": [0, 0, 0], "direction": [0, 0, -1],
+       "color": [1, 1, 1], "cutoff": 30, "exponent": 1},
+      {"type": "point", "position": [0, 0, 0], "color": [1, 1, 1]}
+    ]})");
+  ASSERT_EQ(s.lights().size(), 5u);
+  EXPECT_EQ(bits(s.lights()[0].range), bits(10.0f));
+  EXPECT_EQ(bits(s.lights()[1].range), bits(0.1f));
+  EXPECT_EQ(bits(s.lights()[2].range), bits(std::numeric_limits<float>::denorm_min()));
+  EXPECT_EQ(bits(s.lights()[3].range), bits(FLT_MAX));
+  EXPECT_EQ(bits(s.lights()[4].range), bits(0.0f));
 }
 
 TEST(SceneJsonLoad, LoadsFiveThousandLights) {
@@ -271,10 +295,17 @@ const RejectCase kRejectCases[] = {
     {"MisspelledSpotKey", with_light(R"({"type": "spot", "position": [0, 0, 0],
         "direction": [0, 0, -1], "color": [1, 1, 1], "cutof": 30, "exponent": 1})"),
      "lights[1].cutof: unknown key (allowed: type, position, direction, color, ambient, "
-     "attenuation, cutoff, exponent)"},
+     "attenuation, cutoff, exponent, range)"},
     {"SpotKeyOnPointLight",
      with_light(R"({"type": "point", "position": [0, 0, 0], "color": [1, 1, 1], "cutoff": 30})"),
-     "lights[1].cutoff: unknown key (allowed: type, position, color, ambient, attenuation)"},
+     "lights[1].cutoff: unknown key (allowed: type, position, color, ambient, attenuation, "
+     "range)"},
+    {"RangeOnDirectionalLight", with_light(R"({"type": "directional", "direction": [0, 0, -1],
+        "color": [1, 1, 1], "range": 10})"),
+     "lights[1].range: unknown key (allowed: type, direction, color, ambient)"},
+    {"DuplicateRange", with_light(R"({"type": "point", "position": [0, 0, 0], "color": [1, 1, 1],
+        "range": 10, "range": 20})"),
+     "lights[1].range: duplicate key"},
     {"PositionOnDirectionalLight", with_light(R"({"type": "directional", "direction": [0, 0, -1],
         "color": [1, 1, 1], "position": [0, 0, 0]})"),
      "lights[1].position: unknown key (allowed: type, direction, color, ambient)"},
@@ -323,6 +354,18 @@ const RejectCase kRejectCases[] = {
     {"BooleanForNumber", with_light(R"({"type": "spot", "position": [0, 0, 0],
         "direction": [0, 0, -1], "color": [1, 1, 1], "cutoff": true, "exponent": 1})"),
      "lights[1].cutoff: expected a number, got true"},
+    {"StringForRange", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": "10"})"),
+     "lights[1].range: expected a number, got \"10\""},
+    {"BooleanForRange", with_light(R"({"type": "spot", "position": [0, 0, 0],
+        "direction": [0, 0, -1], "color": [1, 1, 1], "cutoff": 30, "exponent": 1, "range": true})"),
+     "lights[1].range: expected a number, got true"},
+    {"NullForRange", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": null})"),
+     "lights[1].range: expected a number, got null"},
+    {"ArrayForRange", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": [10]})"),
+     "lights[1].range: expected a number, got [10]"},
     {"NullInVector",
      with_light(R"({"type": "point", "position": [0, null, 0], "color": [1, 1, 1]})"),
      "lights[1].position[1]: expected a number, got null"},
@@ -371,6 +414,12 @@ const RejectCase kRejectCases[] = {
     {"DoubleOverflowInKey",
      with_material(R"({"name": "x", "diffuse": [1, 1, 1], "shininess": -1e999})"),
      "materials[1].shininess: number overflow parsing '-1e999'"},
+    {"RangeOverflow", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": 1e39})"),
+     "lights[1].range: 1e+39 is outside the float32 range"},
+    {"RangeDoubleOverflow", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": 1e400})"),
+     "lights[1].range: number overflow parsing '1e400'"},
     {"NaNLiteral", with_scene_key(R"("ambient": [NaN, 0, 0])"), "malformed JSON"},
     // Values
     {"ZeroDirectional", with_light(R"({"type": "directional", "direction": [0, 0, 0],
@@ -393,6 +442,22 @@ const RejectCase kRejectCases[] = {
     {"CutoffAbove180", with_light(R"({"type": "spot", "position": [0, 0, 0],
         "direction": [0, 0, -1], "color": [1, 1, 1], "cutoff": 180.5, "exponent": 1})"),
      "lights[1].cutoff: 180.5 is outside [0, 90] and not 180"},
+    // A range must be positive: the file says "no range" by leaving the key out.
+    {"ZeroRange", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": 0})"),
+     "lights[1].range: 0 is not positive; leave \"range\" out for no range"},
+    {"ZeroRangeWrittenAsAFloat", with_light(R"({"type": "spot", "position": [0, 0, 0],
+        "direction": [0, 0, -1], "color": [1, 1, 1], "cutoff": 30, "exponent": 1, "range": 0.0})"),
+     "lights[1].range: 0 is not positive; leave \"range\" out for no range"},
+    {"NegativeZeroRange", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": -0.0})"),
+     "lights[1].range: -0 is not positive; leave \"range\" out for no range"},
+    {"NegativeRange", with_light(R"({"type": "spot", "position": [0, 0, 0],
+        "direction": [0, 0, -1], "color": [1, 1, 1], "cutoff": 30, "exponent": 1, "range": -5})"),
+     "lights[1].range: -5 is not positive; leave \"range\" out for no range"},
+    {"RangeThatRoundsToZero", with_light(R"({"type": "point", "position": [0, 0, 0],
+        "color": [1, 1, 1], "range": 1e-50})"),
+     "lights[1].range: 1e-50 rounds to 0 as a float32; a range must be > 0"},
     {"NegativeAttenuation", with_light(R"({"type": "point", "position": [0, 0, 0],
         "color": [1, 1, 1], "attenuation": [1, -0.1, 0]})"),
      "lights[1].attenuation[1]: -0.1 is negative"},
@@ -604,6 +669,61 @@ TEST(SceneJsonWrite, RoundTripsFloatsExactly) {
   const std::string text = scene_to_json(d);
   ExpectSameScene(Scene::from_json_string(text).desc(), d);
   // Writing what was read gives the same text.
+  EXPECT_EQ(scene_to_json(Scene::from_json_string(text).desc()), text);
+}
+
+TEST(SceneJsonWrite, WritesRangeOnlyWhereThereIsOne) {
+  // JSON has no "none" for a range but an absent key, and directional lights do not take the
+  // key at all, so writing either would make the file unloadable.
+  SceneDesc d;
+  d.materials.resize(1);
+  Light with;
+  with.type = LightType::Point;
+  with.range = 10.0f;
+  Light without = with;
+  without.type = LightType::Spot;
+  without.range = 0.0f;
+  Light sun;
+  sun.type = LightType::Directional;
+  sun.range = 5.0f;  // not part of a directional light: ignored by validation and the writer
+  d.lights = {with, without, sun};
+  const std::string text = scene_to_json(d);
+  EXPECT_TRUE(Contains(text, "\"range\": 10}"));
+  EXPECT_EQ(text.find("\"range\""), text.rfind("\"range\"")) << text;
+  SceneDesc back = Scene::from_json_string(text).desc();
+  EXPECT_EQ(bits(back.lights[2].range), bits(0.0f));
+  back.lights[2].range = 5.0f;
+  ExpectSameScene(back, d);
+}
+
+TEST(SceneJsonWrite, RoundTripsRangesExactly) {
+  // Edge values and random positive finite bit patterns over the whole float range, on point
+  // and spot lights: every range reads back bit for bit.
+  SceneDesc d;
+  d.materials.resize(1);
+  Light spot;
+  spot.type = LightType::Spot;
+  spot.cutoff = 45.0f;
+  Light pt;
+  pt.type = LightType::Point;
+  for (float r : {std::numeric_limits<float>::denorm_min(), FLT_MIN, 1.17549421e-38f, 0.1f,
+                  1.0f / 3.0f, std::nextafter(1.0f, 2.0f), 16777215.0f, 1e30f, FLT_MAX}) {
+    pt.range = r;
+    spot.range = r;
+    d.lights.push_back(pt);
+    d.lights.push_back(spot);
+  }
+  std::mt19937 rng(20261214);
+  for (int i = 0; i < 200; ++i) {
+    Light l = i % 2 == 0 ? pt : spot;
+    do {
+      const std::uint32_t u = rng() & 0x7FFFFFFFu;  // positive
+      std::memcpy(&l.range, &u, sizeof l.range);
+    } while (!std::isfinite(l.range) || l.range == 0.0f);
+    d.lights.push_back(l);
+  }
+  const std::string text = scene_to_json(d);
+  ExpectSameScene(Scene::from_json_string(text).desc(), d);
   EXPECT_EQ(scene_to_json(Scene::from_json_string(text).desc()), text);
 }
 

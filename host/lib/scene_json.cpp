@@ -31,9 +31,9 @@ const char* const kTopKeys[] = {"eye", "ambient", "specular_model", "clamp", "ma
 const char* const kMaterialKeys[] = {"name",     "ambient",   "diffuse",
                                      "specular", "shininess", "emission"};
 const char* const kDirectionalKeys[] = {"type", "direction", "color", "ambient"};
-const char* const kPointKeys[] = {"type", "position", "color", "ambient", "attenuation"};
-const char* const kSpotKeys[] = {"type",    "position",    "direction", "color",
-                                 "ambient", "attenuation", "cutoff",    "exponent"};
+const char* const kPointKeys[] = {"type", "position", "color", "ambient", "attenuation", "range"};
+const char* const kSpotKeys[] = {"type",        "position", "direction", "color", "ambient",
+                                 "attenuation", "cutoff",   "exponent",  "range"};
 
 std::string format_double(double v) {
   char buf[64];
@@ -438,6 +438,17 @@ class Decoder {
     return static_cast<float>(d);
   }
 
+  // The file has no way to say "no range" but leaving the key out, so 0 is an error rather than
+  // a silent "none"; so is a value that rounds to 0 as a float, which would turn a tiny range
+  // into no range at all.
+  float range(const Json& v, const std::string& path) const {
+    const float r = number(v, path);
+    if (r > 0.0f) return r;
+    const double d = v.get<double>();
+    if (d > 0.0) fail(path, format_double(d) + " rounds to 0 as a float32; a range must be > 0");
+    fail(path, format_double(d) + " is not positive; leave \"range\" out for no range");
+  }
+
   Vec3 vec3(const Json& v, const std::string& path) const {
     if (!v.is_array() || v.size() != 3)
       fail(path, "expected an array of 3 numbers, got " + show(v));
@@ -494,6 +505,9 @@ class Decoder {
     if (l.type == LightType::Spot) {
       l.cutoff = number(required(v, path, "cutoff"), join(path, "cutoff"));
       l.exponent = number(required(v, path, "exponent"), join(path, "exponent"));
+    }
+    if (l.type != LightType::Directional) {
+      if (const Json* r = optional(v, "range")) l.range = range(*r, join(path, "range"));
     }
     return l;
   }
@@ -599,6 +613,8 @@ std::string scene_to_json(const SceneDesc& desc) {
       write_number(out, "cutoff", l.cutoff);
       write_number(out, "exponent", l.exponent);
     }
+    // Only a real range: the format spells "no range" by leaving the key out.
+    if (l.type != LightType::Directional && l.range > 0.0f) write_number(out, "range", l.range);
     out += "}";
   }
   out += desc.lights.empty() ? "]\n}\n" : "\n  ]\n}\n";
