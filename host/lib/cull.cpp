@@ -41,14 +41,24 @@ void radix_sort(std::vector<std::uint32_t>& key, std::vector<std::uint32_t>& ind
   }
 }
 
+// Element i of a Vec3Input, with the planar case inline (this runs once per sample).
+inline void load(const Vec3Input& v, std::size_t i, float out[3]) {
+  if (v.is_planar()) {
+    out[0] = v.x[i];
+    out[1] = v.y[i];
+    out[2] = v.z[i];
+  } else {
+    v.get(i, out);
+  }
+}
+
 bool shaded(const Samples& s, std::size_t i) {
   if (s.masked_out(i)) return false;
   float p[3], n[3];
-  s.positions.get(i, p);
-  s.normals.get(i, n);
-  for (int k = 0; k < 3; ++k)
-    if (!std::isfinite(p[k]) || !std::isfinite(n[k])) return false;
-  return true;
+  load(s.positions, i, p);
+  load(s.normals, i, n);
+  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::isfinite(n[0]) &&
+         std::isfinite(n[1]) && std::isfinite(n[2]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -239,34 +249,39 @@ struct TileInfo {
   Box box;
 };
 
-// Bounding box and normal cone of samples [first, first + count).
-TileInfo tile_info(const TiledSamples& s, std::size_t first, std::size_t count) {
-  double lo[3], hi[3], axis[3] = {0, 0, 0};
-  for (int k = 0; k < 3; ++k) lo[k] = hi[k] = s.p[k][first];
-  std::size_t lit = 0;
-  for (std::size_t i = first; i < first + count; ++i) {
-    double n[3];
-    for (int k = 0; k < 3; ++k) {
-      const double p = s.p[k][i];
-      lo[k] = std::min(lo[k], p);
-      hi[k] = std::max(hi[k], p);
-      n[k] = s.n[k][i];
+// Bounding box, and with `cone` the normal cone, of samples [first, first + count).
+TileInfo tile_info(const TiledSamples& s, std::size_t first, std::size_t count, bool cone_wanted) {
+  double lo[3], hi[3];
+  for (int k = 0; k < 3; ++k) {
+    float l = s.p[k][first], h = l;
+    const float* p = s.p[k];
+    for (std::size_t i = first; i < first + count; ++i) {
+      l = std::min(l, p[i]);
+      h = std::max(h, p[i]);
     }
-    const double len = std::sqrt(dot3(n, n));
-    if (len > 0.0) {
-      ++lit;
-      for (int k = 0; k < 3; ++k) axis[k] += n[k] / len;
-    }
+    lo[k] = l;
+    hi[k] = h;
   }
   NormalCone cone;
+  std::size_t lit = 0;
+  double axis[3] = {0, 0, 0};
+  for (std::size_t i = first; i < first + count; ++i) {
+    const double n[3] = {s.n[0][i], s.n[1][i], s.n[2][i]};
+    const double len2 = dot3(n, n);
+    if (len2 == 0.0) continue;
+    ++lit;
+    if (!cone_wanted) break;
+    const double inv = 1.0 / std::sqrt(len2);
+    for (int k = 0; k < 3; ++k) axis[k] += n[k] * inv;
+  }
   const double alen = std::sqrt(dot3(axis, axis));
-  if (lit > 0 && alen > 1e-3 * static_cast<double>(lit)) {
+  if (cone_wanted && lit > 0 && alen > 1e-3 * static_cast<double>(lit)) {
     for (double& a : axis) a /= alen;
     double worst = 1.0;
     for (std::size_t i = first; i < first + count; ++i) {
-      double n[3] = {s.n[0][i], s.n[1][i], s.n[2][i]};
-      const double len = std::sqrt(dot3(n, n));
-      if (len > 0.0) worst = std::min(worst, dot3(n, axis) / len);
+      const double n[3] = {s.n[0][i], s.n[1][i], s.n[2][i]};
+      const double len2 = dot3(n, n);
+      if (len2 > 0.0) worst = std::min(worst, dot3(n, axis) / std::sqrt(len2));
     }
     worst = std::max(-1.0, worst - kCosMargin);
     cone.valid = worst > -1.0;
@@ -279,6 +294,42 @@ TileInfo tile_info(const TiledSamples& s, std::size_t first, std::size_t count) 
   t.count = count;
   t.box = make_box(lo, hi, lit > 0, cone);
   return t;
+}
+
+// The box around tiles [t0, t1) (no normal cone).
+Box union_box(const std::vector<TileInfo>& tiles, std::size_t t0, std::size_t t1) {
+  double lo[3], hi[3];
+  bool lit = false;
+  for (int k = 0; k < 3; ++k) {
+    lo[k] = tiles[t0].box.lo[k];
+    hi[k] = tiles[t0].box.hi[k];
+  }
+  for (std::size_t t = t0; t < t1; ++t) {
+    for (int k = 0; k < 3; ++k) {
+      lo[k] = std::min(lo[k], tiles[t].box.lo[k]);
+      hi[k] = std::max(hi[k], tiles[t].box.hi[k]);
+    }
+    lit = lit || tiles[t].box.lit;
+  }
+  return make_box(lo, hi, lit, NormalCone{});
+}
+
+// Runs fn(begin, end) over [0, count) split into one contiguous slice per host thread.
+template <typename Fn>
+void parallel_for(std::size_t count, Fn fn) {
+  const unsigned threads =
+      std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
+  if (threads == 1 || count < 2) {
+    fn(std::size_t{0}, count);
+    return;
+  }
+  std::vector<std::thread> pool;
+  const std::size_t per = (count + threads - 1) / threads;
+  for (unsigned k = 0; k < threads; ++k) {
+    const std::size_t b0 = std::min(count, k * per), b1 = std::min(count, b0 + per);
+    if (b0 < b1) pool.emplace_back(fn, b0, b1);
+  }
+  for (std::thread& th : pool) th.join();
 }
 
 // One tile's choice: the packed indices it keeps (ascending) and the summed bound it dropped.
@@ -348,7 +399,7 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   for (std::size_t i = 0; i < n; ++i) {
     if (!shaded(samples, i)) continue;
     float p[3];
-    samples.positions.get(i, p);
+    load(samples.positions, i, p);
     std::uint32_t code = 0;
     for (int k = 0; k < 3; ++k) {
       const double q = std::min(1023.0, std::max(0.0, (p[k] - lo[k]) * scale[k]));
@@ -379,36 +430,40 @@ TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
 
   const std::size_t tiles = (samples.count + tile_size - 1) / tile_size;
   out.tiles = tiles;
+  std::vector<TileInfo> info(tiles);
+  const bool cones = threshold > 0.0 && normal_cone;
+  parallel_for(tiles, [&](std::size_t t0, std::size_t t1) {
+    for (std::size_t t = t0; t < t1; ++t) {
+      const std::size_t f = t * tile_size;
+      info[t] = tile_info(samples, f, std::min(samples.count, f + tile_size) - f, cones);
+    }
+  });
   // Tiles are visited in blocks of consecutive tiles (spatially close, by the tile order); a
   // light that is exactly zero over a block's box is not looked at again for its tiles.
   constexpr std::size_t kBlock = 16;
   const std::size_t blocks = (tiles + kBlock - 1) / kBlock;
   std::vector<Choice> choices(tiles);
-
-  auto work = [&](std::size_t block_begin, std::size_t block_end) {
+  parallel_for(blocks, [&](std::size_t block_begin, std::size_t block_end) {
     std::vector<std::uint32_t> candidates, nonzero;
     std::vector<double> bounds;
     for (std::size_t blk = block_begin; blk < block_end; ++blk) {
       const std::size_t t0 = blk * kBlock, t1 = std::min(tiles, t0 + kBlock);
-      const std::size_t first = t0 * tile_size;
-      const std::size_t last = std::min(samples.count, t1 * tile_size);
-      const TileInfo block = tile_info(samples, first, last - first);
+      const Box block = union_box(info, t0, t1);
       candidates.clear();
       for (std::size_t li = 0; li < light_count; ++li) {
-        const bool zero = threshold > 0.0 ? bound(lights[li], block.box, false) == 0.0
-                                          : out_of_range(lights[li], block.box);
+        const bool zero = threshold > 0.0 ? bound(lights[li], block, false) == 0.0
+                                          : out_of_range(lights[li], block);
         if (!zero) candidates.push_back(static_cast<std::uint32_t>(li));
       }
       for (std::size_t t = t0; t < t1; ++t) {
-        const std::size_t f = t * tile_size;
-        const TileInfo tile = tile_info(samples, f, std::min(samples.count, f + tile_size) - f);
+        const Box& box = info[t].box;
         Choice& c = choices[t];
         if (threshold > 0.0) {
           // Lights whose bound is zero over the tile (cone or normals missed) drop for free.
           nonzero.clear();
           bounds.clear();
           for (std::uint32_t li : candidates) {
-            const double b = bound(lights[li], tile.box, normal_cone);
+            const double b = bound(lights[li], box, normal_cone);
             if (b > 0.0) {
               nonzero.push_back(li);
               bounds.push_back(b);
@@ -418,7 +473,7 @@ TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
         } else {
           c.kept.clear();
           for (std::uint32_t li : candidates)
-            if (!out_of_range(lights[li], tile.box)) c.kept.push_back(li);
+            if (!out_of_range(lights[li], box)) c.kept.push_back(li);
         }
         // Lists that keep nearly every light are not worth their memory: the tile keeps all.
         if (c.kept.size() + light_count / 16 >= light_count) {
@@ -429,21 +484,7 @@ TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
         }
       }
     }
-  };
-  const unsigned threads =
-      std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
-  if (threads == 1 || blocks < 2) {
-    work(0, blocks);
-  } else {
-    // Interleaved slices of blocks, so that dense and sparse regions spread over the threads.
-    std::vector<std::thread> pool;
-    const std::size_t per = (blocks + threads - 1) / threads;
-    for (unsigned k = 0; k < threads; ++k) {
-      const std::size_t b0 = std::min(blocks, k * per), b1 = std::min(blocks, b0 + per);
-      if (b0 < b1) pool.emplace_back(work, b0, b1);
-    }
-    for (std::thread& th : pool) th.join();
-  }
+  });
 
   // The kernel's layout: the identity list of every light first, then each tile's own list.
   out.lights.resize(light_count);

@@ -679,18 +679,28 @@ void shade_culled(Context::Impl& ctx, cl::Program& program, const Plan& plan, co
   for (auto& p : planes) p.resize(m);
   std::vector<std::uint32_t> materials;
   if (samples.has_materials()) materials.resize(m);
-  for (std::size_t j = 0; j < m; ++j) {
-    const std::size_t i = order[j];
-    float p[3], nn[3];
-    samples.positions.get(i, p);
-    samples.normals.get(i, nn);
-    for (int k = 0; k < 3; ++k) {
-      planes[k][j] =
-          rebase_samples ? static_cast<float>(static_cast<double>(p[k]) - origin[k]) : p[k];
-      planes[3 + k][j] = nn[k];
+  const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
+  for (int a = 0; a < 2; ++a) {
+    const Vec3Input& v = *vecs[a];
+    const bool rebase = a == 0 && rebase_samples;
+    if (v.is_planar() && !rebase) {
+      const float* src[3] = {v.x, v.y, v.z};
+      for (int k = 0; k < 3; ++k) {
+        float* dst = planes[3 * a + k].data();
+        for (std::size_t j = 0; j < m; ++j) dst[j] = src[k][order[j]];
+      }
+      continue;
     }
-    if (!materials.empty()) materials[j] = samples.material(i);
+    for (std::size_t j = 0; j < m; ++j) {
+      float xyz[3];
+      v.get(order[j], xyz);
+      for (int k = 0; k < 3; ++k)
+        planes[3 * a + k][j] =
+            rebase ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
+    }
   }
+  if (!materials.empty())
+    for (std::size_t j = 0; j < m; ++j) materials[j] = samples.material(order[j]);
   const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
                            {planes[3].data(), planes[4].data(), planes[5].data()},
                            m};
