@@ -119,6 +119,56 @@ TEST_F(ImageIoTest, ExrRoundTripIsExactForEveryLayer) {
   }
 }
 
+TEST_F(ImageIoTest, ExrSingleChannelLayerKeepsItsNameAndValues) {
+  const int w = 6, h = 3;
+  const std::vector<float> beauty = ramp(w, h, 0.1f, 0.0f);
+  std::vector<float> counts(static_cast<std::size_t>(w) * h);
+  for (std::size_t i = 0; i < counts.size(); ++i) counts[i] = static_cast<float>(i * 7 % 11);
+  counts[2] = 16777216.0f;  // 2^24: the largest count float holds exactly
+  const std::string file = path("counts.exr");
+  clshade::write_image(file, w, h, {{"", beauty.data()}, {"lights", counts.data(), 1}});
+
+  auto in = OIIO::ImageInput::open(file);
+  ASSERT_TRUE(in) << OIIO::geterror();
+  ASSERT_EQ(in->spec().nchannels, 4);
+  EXPECT_EQ(in->spec().channelindex("lights.R"), -1);
+  in.reset();
+  const std::vector<float> got = read_channel(file, "lights");
+  ASSERT_EQ(got.size(), counts.size());
+  for (std::size_t i = 0; i < got.size(); ++i) ASSERT_EQ(got[i], counts[i]) << "at sample " << i;
+  const std::vector<float> green = read_channel(file, "G");
+  for (int i = 0; i < w * h; ++i) ASSERT_EQ(green[i], beauty[i * 3 + 1]) << "at sample " << i;
+}
+
+TEST_F(ImageIoTest, PngOfASingleChannelFirstLayerIsGrey) {
+  const std::vector<float> v = {0.0f, 0.18f, 0.5f, 1.0f};
+  const std::string file = path("grey.png");
+  clshade::write_image(file, 2, 2, {{"level", v.data(), 1}});
+  auto in = OIIO::ImageInput::open(file);
+  ASSERT_TRUE(in) << OIIO::geterror();
+  ASSERT_EQ(in->spec().nchannels, 3);
+  std::vector<unsigned char> codes(12);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, codes.data())) << in->geterror();
+  for (std::size_t i = 0; i < codes.size(); ++i) {
+    ASSERT_EQ(codes[i], clshade::srgb_encode_8bit(v[i / 3])) << "at code " << i;
+  }
+}
+
+TEST_F(ImageIoTest, RejectsBadChannelCountsUnnamedSingleChannelsAndCollidingNames) {
+  std::vector<float> rgb(3 * 4, 0.5f);
+  EXPECT_THROW(clshade::write_image(path("a.exr"), 2, 2, {{"x", rgb.data(), 2}}),
+               clshade::InputError);
+  EXPECT_THROW(clshade::write_image(path("a.exr"), 2, 2, {{"", rgb.data(), 1}}),
+               clshade::InputError);
+  // A single channel named like one of an RGB layer's channels.
+  EXPECT_THROW(clshade::write_image(path("a.exr"), 2, 2, {{"", rgb.data()}, {"G", rgb.data(), 1}}),
+               clshade::InputError);
+  EXPECT_THROW(clshade::write_image(path("a.exr"), 2, 2,
+                                    {{"diffuse", rgb.data()}, {"diffuse.B", rgb.data(), 1}}),
+               clshade::InputError);
+  EXPECT_TRUE(entries().empty());
+}
+
 TEST_F(ImageIoTest, PngHoldsSrgbCodesOfTheFirstLayer) {
   const int w = 9, h = 4;
   std::vector<float> beauty = ramp(w, h, 1.0f / 90.0f, -0.1f);  // spans below 0 to above 1

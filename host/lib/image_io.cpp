@@ -84,45 +84,63 @@ void write_image(const std::string& path, int width, int height,
   }
   if (layers.empty()) throw InputError("cannot write '" + path + "': no layers given");
   std::set<std::string> prefixes;
+  std::vector<std::string> names;  // every EXR channel, in the order written
   for (const ImageLayer& layer : layers) {
     if (layer.rgb == nullptr) {
       throw InputError("cannot write '" + path + "': layer '" + layer.prefix + "' has no data");
     }
+    if (layer.channels != 1 && layer.channels != 3) {
+      throw InputError("cannot write '" + path + "': layer '" + layer.prefix + "' has " +
+                       std::to_string(layer.channels) + " channels (use 1 or 3)");
+    }
+    if (layer.channels == 1 && layer.prefix.empty()) {
+      throw InputError("cannot write '" + path + "': a single-channel layer needs a name");
+    }
     if (!prefixes.insert(layer.prefix).second) {
       throw InputError("cannot write '" + path + "': layer '" + layer.prefix + "' given twice");
     }
+    if (layer.channels == 1) {
+      names.push_back(layer.prefix);
+    } else {
+      const std::string p = layer.prefix.empty() ? "" : layer.prefix + ".";
+      for (const char* c : {"R", "G", "B"}) names.push_back(p + c);
+    }
+  }
+  // A single channel named "R" or "diffuse.G" would collide with an RGB layer's.
+  if (std::set<std::string>(names.begin(), names.end()).size() != names.size()) {
+    throw InputError("cannot write '" + path + "': two layers give the same channel name");
   }
   const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
 
   if (ext == ".png") {
+    const ImageLayer& first = layers[0];
     std::vector<unsigned char> codes(pixels * 3);
-    for (std::size_t i = 0; i < codes.size(); ++i) codes[i] = srgb_encode_8bit(layers[0].rgb[i]);
+    for (std::size_t i = 0; i < codes.size(); ++i) {
+      codes[i] = srgb_encode_8bit(first.channels == 3 ? first.rgb[i] : first.rgb[i / 3]);
+    }
     OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
     write_atomically(path, ext, spec, OIIO::TypeDesc::UINT8, codes.data());
     return;
   }
 
-  const std::size_t channels = layers.size() * 3;
+  const std::size_t channels = names.size();
   OIIO::ImageSpec spec(width, height, static_cast<int>(channels), OIIO::TypeDesc::FLOAT);
-  spec.channelnames.clear();
-  for (const ImageLayer& layer : layers) {
-    const std::string p = layer.prefix.empty() ? "" : layer.prefix + ".";
-    for (const char* c : {"R", "G", "B"}) spec.channelnames.push_back(p + c);
-  }
+  spec.channelnames = names;
   // Without an unprefixed layer OIIO would otherwise guess an alpha channel.
   spec.alpha_channel = -1;
   spec.attribute("compression", "zip");
   spec.attribute("oiio:ColorSpace", "Linear");
   std::vector<float> interleaved(pixels * channels);
-  for (std::size_t l = 0; l < layers.size(); ++l) {
-    const float* src = layers[l].rgb;
+  std::size_t first_channel = 0;
+  for (const ImageLayer& layer : layers) {
+    const std::size_t k = static_cast<std::size_t>(layer.channels);
     for (std::size_t i = 0; i < pixels; ++i) {
-      float* dst = &interleaved[i * channels + l * 3];
-      dst[0] = src[i * 3 + 0];
-      dst[1] = src[i * 3 + 1];
-      dst[2] = src[i * 3 + 2];
+      for (std::size_t c = 0; c < k; ++c) {
+        interleaved[i * channels + first_channel + c] = layer.rgb[i * k + c];
+      }
     }
+    first_channel += k;
   }
   write_atomically(path, ext, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
 }

@@ -26,14 +26,19 @@ GBuffer load_gbuffer_exr(const std::string& path);
 void save_gbuffer_exr(const std::string& path, const GBuffer& gbuffer);
 
 struct ImageLayer {
-  std::string prefix;          // "" for R,G,B; "diffuse" for diffuse.R, diffuse.G, diffuse.B
-  const float* rgb = nullptr;  // interleaved, width * height * 3
+  // 3 channels: "" for R,G,B; "diffuse" for diffuse.R, diffuse.G, diffuse.B.
+  // 1 channel: the channel's whole name ("lights"); never empty.
+  std::string prefix;
+  const float* rgb = nullptr;  // interleaved, width * height * channels
+  int channels = 3;            // 3 (an RGB layer) or 1 (a single channel)
 };
 
 // Writes an image chosen by extension: .exr (linear float32; every layer, channel names
-// <prefix>.R/G/B) or .png (first layer only, clamped to [0, 1], sRGB-encoded, 8-bit).
+// <prefix>.R/G/B, or <prefix> for a single-channel layer) or .png (first layer only, clamped to
+// [0, 1], sRGB-encoded, 8-bit; a single-channel first layer is written as grey).
 // Written to a temporary file beside `path`, then renamed: a failure leaves no partial file.
-// Throws InputError for an unsupported extension or an unwritable path.
+// Throws InputError for an unsupported extension, an unwritable path, or layers whose channel
+// names would collide.
 void write_image(const std::string& path, int width, int height,
                  const std::vector<ImageLayer>& layers);
 
