@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
+#include <iomanip>
 
 #include "cli.hpp"
 #include "clshade/errors.hpp"
@@ -85,17 +87,106 @@ ShadeOptions shade_options(const Args& args) {
       throw UsageError("--nonfinite must be reject or zero, got '" + v + "'");
     }
   }
+  if (args.has("cull-threshold")) {
+    const std::string v = args.get("cull-threshold");
+    char* end = nullptr;
+    const double t = std::strtod(v.c_str(), &end);
+    // !(t >= 0) also catches NaN.
+    if (v.empty() || *end != '\0' || !std::isfinite(t) || !(t >= 0.0)) {
+      throw UsageError("--cull-threshold must be a finite number >= 0, got '" + v + "'");
+    }
+    o.cull_threshold = t + 0.0;  // -0 becomes +0
+  }
   return o;
 }
 
-void check_image_extension(const std::string& path) {
+namespace {
+std::string lower_extension(const std::string& path) {
   auto dot = path.rfind('.');
   std::string ext = dot == std::string::npos ? "" : path.substr(dot);
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+}  // namespace
+
+void check_image_extension(const std::string& path) {
+  const std::string ext = lower_extension(path);
   if (ext != ".png" && ext != ".exr") {
     throw InputError(path + ": unsupported output format '" + ext + "' (use .png or .exr)");
   }
+}
+
+void check_png_extension(const std::string& flag, const std::string& path) {
+  const std::string ext = lower_extension(path);
+  if (ext != ".png") {
+    throw InputError("--" + flag + " " + path + ": unsupported output format '" + ext +
+                     "' (use .png)");
+  }
+}
+
+bool wants_lights_channel(const Args& args, const std::string& out_path) {
+  return lower_extension(out_path) == ".exr" && (args.has("aovs") || args.has("cull-threshold"));
+}
+
+ShadeOutputs::ShadeOutputs(std::size_t samples, bool aovs, bool lights) : rgb_(3 * samples) {
+  outputs_.rgb = rgb_.data();
+  outputs_.size = samples;
+  if (aovs) {
+    for (auto* v : {&ambient_, &diffuse_, &specular_}) v->resize(3 * samples);
+    outputs_.ambient = ambient_.data();
+    outputs_.diffuse = diffuse_.data();
+    outputs_.specular = specular_.data();
+  }
+  if (lights) {
+    lights_.resize(samples);
+    outputs_.lights = lights_.data();
+  }
+}
+
+std::vector<ImageLayer> ShadeOutputs::layers(bool lights_channel) {
+  std::vector<ImageLayer> layers{{"", rgb_.data()}};
+  if (outputs_.ambient != nullptr) {
+    layers.push_back({"ambient", ambient_.data()});
+    layers.push_back({"diffuse", diffuse_.data()});
+    layers.push_back({"specular", specular_.data()});
+  }
+  if (lights_channel && outputs_.lights != nullptr) {
+    // Exact: float holds every count up to 2^24.
+    lights_float_.assign(lights_.begin(), lights_.end());
+    layers.push_back({"lights", lights_float_.data(), 1});
+  }
+  return layers;
+}
+
+std::size_t shaded_samples(const Samples& samples) {
+  if (samples.mask == nullptr) return samples.size();
+  return static_cast<std::size_t>(std::count_if(samples.mask, samples.mask + samples.mask_count,
+                                                [](std::uint8_t m) { return m != 0; }));
+}
+
+void print_cull_stats(std::ostream& out, const ShadeOptions& options, const ShadeStats& stats,
+                      std::size_t samples, std::size_t shaded) {
+  if (options.cull_threshold < 0.0) return;
+  const double all = static_cast<double>(samples) * static_cast<double>(stats.lights);
+  const double evaluated = static_cast<double>(shaded) * stats.mean_lights;
+  const std::ios::fmtflags flags = out.flags();
+  const std::streamsize precision = out.precision();
+  out << std::defaultfloat << std::setprecision(6) << "culling:     threshold "
+      << options.cull_threshold << ", " << stats.tiles << " tiles\n"
+      << std::fixed << std::setprecision(2) << "lights:      " << stats.mean_lights
+      << " evaluated per sample on average, of " << stats.lights << "\n"
+      << std::scientific << std::setprecision(3) << "cull bound:  " << stats.cull_bound
+      << " per channel (summed upper bound of the lights left out)\n"
+      << std::fixed << "cull time:   " << stats.cull_seconds * 1e3
+      << " ms (tiling and light lists, in the total time)\n"
+      << std::setprecision(2) << "evaluated:   " << evaluated / stats.kernel_seconds / 1e9
+      << " G sample-lights/s (the kernel's own: lights in the tile lists, kernel time)\n"
+      << "all lights:  " << all / stats.kernel_seconds / 1e9 << " G sample-lights/s (samples x "
+      << stats.lights << " lights, kernel time), "
+      << all / (stats.kernel_seconds + stats.cull_seconds) / 1e9 << " with the culling time\n";
+  out.flags(flags);
+  out.precision(precision);
 }
 
 }  // namespace clshade::cli

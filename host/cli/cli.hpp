@@ -1,11 +1,15 @@
-// The clshade tool's subcommands and their shared argument handling.
+// The clshade tool's subcommands and their shared argument handling and reporting.
 #pragma once
 
+#include <cstddef>
+#include <cstdint>
 #include <map>
+#include <ostream>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "clshade/image_io.hpp"
 #include "clshade/shader.hpp"
 
 namespace clshade::cli {
@@ -35,11 +39,46 @@ class Args {
   bool help_ = false;
 };
 
-// Options common to the shading subcommands: --device, --precision, --shape.
+// Options common to the shading subcommands: --precision, --shape, --nonfinite and
+// --cull-threshold (a finite number >= 0). The caller sets image_width, which the G-buffer gives.
 ShadeOptions shade_options(const Args& args);
 
 // Throws InputError unless `path` ends in .png or .exr.
 void check_image_extension(const std::string& path);
+// Throws InputError, naming `flag`, unless `path` ends in .png.
+void check_png_extension(const std::string& flag, const std::string& path);
+
+// Whether an image written to `out_path` carries the `lights` channel: EXR, with --aovs or
+// --cull-threshold.
+bool wants_lights_channel(const Args& args, const std::string& out_path);
+
+// The output arrays of one shading run and the image layers they are written as.
+class ShadeOutputs {
+ public:
+  // `aovs`: also the ambient, diffuse and specular terms; `lights`: the light count per sample.
+  ShadeOutputs(std::size_t samples, bool aovs, bool lights);
+  // outputs() points into the arrays.
+  ShadeOutputs(const ShadeOutputs&) = delete;
+  ShadeOutputs& operator=(const ShadeOutputs&) = delete;
+  Outputs& outputs() { return outputs_; }
+  const std::vector<std::uint32_t>& lights() const { return lights_; }
+  // R, G, B; then ambient, diffuse and specular if asked for; then `lights` (one float channel)
+  // if `lights_channel` and the counts were asked for.
+  std::vector<ImageLayer> layers(bool lights_channel);
+
+ private:
+  std::vector<float> rgb_, ambient_, diffuse_, specular_, lights_float_;
+  std::vector<std::uint32_t> lights_;
+  Outputs outputs_;
+};
+
+// Samples a run shades (mask != 0).
+std::size_t shaded_samples(const Samples& samples);
+
+// With culling on: tiles, lights evaluated per sample, the bound, the culling time, and the
+// throughput both as evaluated and counting every light. Nothing without culling.
+void print_cull_stats(std::ostream& out, const ShadeOptions& options, const ShadeStats& stats,
+                      std::size_t samples, std::size_t shaded);
 
 int run_render(const std::vector<std::string>& args);
 int run_shade(const std::vector<std::string>& args);
