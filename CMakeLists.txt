@@ -29,7 +29,7 @@ set(CLSHADE_KERNEL_SOURCES
   kernels/shade.cl)
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_kernels.hpp ${CLSHADE_KERNEL_SOURCES})
 
-set(CLSHADE_SCENE_SOURCES scenes/default.json)
+set(CLSHADE_SCENE_SOURCES scenes/default.json scenes/many-lights.json)
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_scenes.hpp ${CLSHADE_SCENE_SOURCES})
 
 add_library(clshade
