@@ -93,10 +93,10 @@ TEST(CliRender, WritesALinearExrWithAovsThatSumToTheBeauty) {
   CliRun r = test::run_cli("render --out " + out + " --width 64 --height 48 --aovs");
   ASSERT_EQ(r.code, 0) << r.output;
   Image img = read_image(out);
-  ASSERT_EQ(img.channels, 12);
-  std::vector<std::string> want = {"R",         "G",          "B",          "ambient.R",
-                                   "ambient.G", "ambient.B",  "diffuse.R",  "diffuse.G",
-                                   "diffuse.B", "specular.R", "specular.G", "specular.B"};
+  ASSERT_EQ(img.channels, 13);  // with the per-pixel light count, `lights`
+  std::vector<std::string> want = {
+      "R",         "G",         "B",          "ambient.R",  "ambient.G",  "ambient.B", "diffuse.R",
+      "diffuse.G", "diffuse.B", "specular.R", "specular.G", "specular.B", "lights"};
   for (const auto& name : want)
     EXPECT_NE(std::find(img.names.begin(), img.names.end(), name), img.names.end()) << name;
   auto index = [&](const std::string& n) {
@@ -125,7 +125,7 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   Image img = read_image(out);
   ASSERT_EQ(img.width, 48);
   ASSERT_EQ(img.height, 32);
-  ASSERT_EQ(img.channels, 12);
+  ASSERT_EQ(img.channels, 13);  // R, G, B, the three AOVs and `lights`
   ASSERT_EQ(img.names[0], "R");
   // The same shading through the API (same device, same precision, and the tool's automatic
   // origin) gives the same numbers.
@@ -140,7 +140,8 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   options.origin_mode = OriginMode::Auto;
   shader.shade(Scene::from_json_file(in.scene), in.g.samples.view(), o, options);
   for (std::size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) ASSERT_EQ(img.pixels[i * 12 + c], rgb[3 * i + c]) << "sample " << i;
+    for (int c = 0; c < 3; ++c)
+      ASSERT_EQ(img.pixels[i * img.channels + c], rgb[3 * i + c]) << "sample " << i;
 }
 
 TEST(CliShade, WritesAnSrgbPng) {
