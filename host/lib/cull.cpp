@@ -23,13 +23,14 @@ std::uint32_t spread_bits(std::uint32_t v) {
   return v;
 }
 
-// Stable LSD radix sort of `index` by `key` (30-bit keys, three 10-bit digits).
-void radix_sort(std::vector<std::uint32_t>& key, std::vector<std::uint32_t>& index) {
+// Stable LSD radix sort of `index` by `key`, 10 bits per pass over the low `bits` bits.
+void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& index, int bits) {
   const std::size_t n = key.size();
-  std::vector<std::uint32_t> key2(n), index2(n);
-  for (int shift = 0; shift < 30; shift += 10) {
+  std::vector<std::uint64_t> key2(n);
+  std::vector<std::uint32_t> index2(n);
+  for (int shift = 0; shift < bits; shift += 10) {
     std::array<std::size_t, 1025> count{};
-    for (std::uint32_t k : key) ++count[((k >> shift) & 0x3ffu) + 1];
+    for (std::uint64_t k : key) ++count[((k >> shift) & 0x3ffu) + 1];
     for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
     for (std::size_t i = 0; i < n; ++i) {
       const std::size_t d = count[(key[i] >> shift) & 0x3ffu]++;
@@ -376,39 +377,39 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
                                       unsigned tile_size, const double lo[3], const double hi[3]) {
   const std::size_t n = samples.size();
   std::vector<std::uint32_t> order;
+  std::vector<std::uint64_t> key;
   order.reserve(n);
-  if (image_width > 0) {
-    // Screen tiles of tw x th pixels, tw * th = tile_size, visited row of tiles by row of tiles.
-    int log2 = 0;
-    while ((1u << log2) < tile_size) ++log2;
-    const std::size_t tw = std::size_t{1} << ((log2 + 1) / 2), th = std::size_t{1} << (log2 / 2);
-    const std::size_t height = n / image_width;
-    for (std::size_t ty = 0; ty < height; ty += th)
-      for (std::size_t tx = 0; tx < image_width; tx += tw)
-        for (std::size_t y = ty; y < std::min(ty + th, height); ++y)
-          for (std::size_t x = tx; x < std::min(tx + tw, image_width); ++x) {
-            const std::size_t i = y * image_width + x;
-            if (shaded(samples, i)) order.push_back(static_cast<std::uint32_t>(i));
-          }
-    return order;
-  }
-  std::vector<std::uint32_t> key;
   key.reserve(n);
   double scale[3];
   for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? 1023.0 / (hi[k] - lo[k]) : 0.0;
+  // Screen tiles: regions of 16 tiles' pixels (64 x 64 for tiles of 256), numbered row by
+  // row; within a region, Morton order of the positions, so that a tile does not mix a
+  // foreground object with the background behind it.
+  std::size_t side = 1;
+  while (side * side < 16 * std::size_t{tile_size}) side *= 2;
+  const std::size_t regions_x = image_width ? (image_width + side - 1) / side : 0;
+  int region_bits = 0;
+  if (image_width) {
+    const std::size_t regions = regions_x * ((n / image_width + side - 1) / side);
+    while ((std::size_t{1} << region_bits) < regions) ++region_bits;
+  }
   for (std::size_t i = 0; i < n; ++i) {
     if (!shaded(samples, i)) continue;
     float p[3];
     load(samples.positions, i, p);
-    std::uint32_t code = 0;
+    std::uint64_t code = 0;
     for (int k = 0; k < 3; ++k) {
       const double q = std::min(1023.0, std::max(0.0, (p[k] - lo[k]) * scale[k]));
-      code |= spread_bits(static_cast<std::uint32_t>(q)) << k;
+      code |= static_cast<std::uint64_t>(spread_bits(static_cast<std::uint32_t>(q))) << k;
+    }
+    if (image_width) {
+      const std::size_t region = (i / image_width / side) * regions_x + (i % image_width) / side;
+      code |= static_cast<std::uint64_t>(region) << 30;
     }
     key.push_back(code);
     order.push_back(static_cast<std::uint32_t>(i));
   }
-  radix_sort(key, order);
+  radix_sort(key, order, 30 + region_bits);
   return order;
 }
 

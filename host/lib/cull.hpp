@@ -13,9 +13,9 @@
 namespace clshade {
 
 // The shaded samples (not masked out, finite) in tile order: consecutive runs of `tile_size`
-// form the tiles. image_width > 0: screen tiles of the row-major image (each a power-of-two
-// rectangle of about tile_size pixels, visited tile by tile); otherwise Morton order of the
-// positions quantised over their bounding box lo..hi.
+// form the tiles. Morton order of the positions quantised over their bounding box lo..hi; with
+// image_width > 0, first by screen region of the row-major image (16 tiles' pixels each, row by
+// row), then in Morton order within a region.
 std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_width,
                                       unsigned tile_size, const double lo[3], const double hi[3]);
 
