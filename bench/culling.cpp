@@ -40,8 +40,8 @@ constexpr float kRangeFactorLow = 0.5f, kRangeFactorHigh = 1.5f;
 // Colour levels that keep the images around mid-grey: the ranged lights each at this level;
 // the unranged sets at this total over all their lights, so a sample's light is about the same
 // at every count and a threshold means the same fraction of it.
-constexpr float kRangedColour = 0.06f;
-constexpr float kUnrangedTotalColour = 150.0f;
+constexpr float kRangedColour = 0.4f;
+constexpr float kUnrangedTotalColour = 200.0f;
 // Samples the range scale is solved on; the reach is then measured on every sample.
 constexpr std::size_t kReachSubsample = 4096;
 // The probe that builds and first dispatches each configuration: whole rows from the middle of
@@ -215,6 +215,10 @@ struct Group {
   std::unique_ptr<Scene> scene;
   std::vector<double> thresholds;
   std::optional<double> reached;  // the distance test's mean, ranged sets
+  // Also time the unculled call on the shaded samples alone: the unculled kernel shades the
+  // background too and masks it at the end, which the culled path, tiling only shaded samples,
+  // never does; this baseline separates that from what the light lists save.
+  bool shaded_only_baseline = false;
 };
 
 struct Runs {
@@ -258,6 +262,28 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
     for (const Runs& c : culled) shader.shade(*g.scene, probe, o, c.options);
   }
 
+  SampleBuffer shaded_only;
+  Runs shaded_only_runs;
+  shaded_only_runs.options = base;
+  if (g.shaded_only_baseline) {
+    const SampleBuffer& s = im.g.samples;
+    shaded_only.resize(im.shaded.size());
+    shaded_only.material.resize(im.shaded.size());
+    for (std::size_t k = 0; k < im.shaded.size(); ++k) {
+      const std::size_t i = im.shaded[k];
+      shaded_only.px[k] = s.px[i];
+      shaded_only.py[k] = s.py[i];
+      shaded_only.pz[k] = s.pz[i];
+      shaded_only.nx[k] = s.nx[i];
+      shaded_only.ny[k] = s.ny[i];
+      shaded_only.nz[k] = s.nz[i];
+      shaded_only.material[k] = s.material[i];
+    }
+  }
+  std::vector<float> shaded_only_rgb(3 * shaded_only.size());
+  Outputs so;
+  so.rgb = shaded_only_rgb.data();
+  so.size = shaded_only.size();
   std::vector<float> unculled_rgb(3 * n), culled_rgb(3 * n);
   Outputs uo, co;
   uo.rgb = unculled_rgb.data();
@@ -272,17 +298,19 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
     const std::string what = timed ? " run " + std::to_string(round - opt.warmup + 1) + "/" +
                                          std::to_string(opt.repetitions)
                                    : " warm-up";
-    auto run = [&](Runs& r, const Outputs& o, const std::string& name) {
+    auto run = [&](Runs& r, const Outputs& o, const std::string& name, const Samples& in) {
       progress.step(label + " " + name + what);
-      r.last = shader.shade(*g.scene, samples, o, r.options);
+      r.last = shader.shade(*g.scene, in, o, r.options);
       if (!timed) return;
       r.kernel.push_back(r.last.kernel_seconds);
       r.total.push_back(r.last.total_seconds);
       r.cull.push_back(r.last.cull_seconds);
     };
-    run(unculled, uo, "unculled");
+    run(unculled, uo, "unculled", samples);
+    if (g.shaded_only_baseline)
+      run(shaded_only_runs, so, "unculled, shaded samples only", shaded_only.view());
     for (std::size_t i = 0; i < culled.size(); ++i) {
-      run(culled[i], co, "T=" + std::to_string(g.thresholds[i]));
+      run(culled[i], co, "T=" + std::to_string(g.thresholds[i]), samples);
       if (round == rounds - 1)
         diffs[i] = compare_culled(culled_rgb.data(), unculled_rgb.data(), 3 * n, g.thresholds[i],
                                   mode.precision, mode.half_storage, p, im.g.samples.mask.data());
@@ -316,6 +344,10 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
       f.cull_seconds = Summary::of(c.cull);
       f.unculled_kernel = Summary::of(unculled.kernel);
       f.unculled_end_to_end = Summary::of(unculled.total);
+      if (g.shaded_only_baseline) {
+        f.shaded_only_kernel = Summary::of(shaded_only_runs.kernel);
+        f.shaded_only_end_to_end = Summary::of(shaded_only_runs.total);
+      }
     }
     r.name = "clshade " + mode.name + " " + g.part + " " + label + " T=" +
              (f.threshold == 0.0 ? std::string("0")
@@ -370,6 +402,7 @@ int run_culling(const Options& opt, const std::string& cmdline) {
     g.scene = std::make_unique<Scene>(demo_scene(ranged));
     g.thresholds = {0.0};
     g.reached = reach.mean;
+    g.shaded_only_baseline = true;
     groups.push_back(std::move(g));
   }
   for (unsigned count : opt.light_counts) {
@@ -472,14 +505,16 @@ int run_culling(const Options& opt, const std::string& cmdline) {
       "(the demo's ground square) and y in [0.25, 3]; attenuation (1, 0, 1); spots aimed down, "
       "tilted up to ~30 degrees, cutoff 30 to 60 degrees, integer exponent 2 to 16; colours random "
       "in "
-      "[0.5, 1] per channel times a level: 0.06 for the ranged lights, 150 / count for the "
+      "[0.5, 1] per channel times a level: 0.4 for the ranged lights, 200 / count for the "
       "unranged sets (the same total at every count); no light ambient";
   h["rates"] =
       "sample_lights_per_s = shaded samples x every light of the scene / median "
       "ShadeStats::total_seconds (whole Shader::shade calls: tiling and light lists "
       "included); kernel_sample_lights_per_s the same over the median kernel time; "
       "speedup_vs_unculled the ratio of median total seconds; the unculled run of each light "
-      "set is measured once, in the same rounds, and repeated in each of its rows";
+      "set is measured once, in the same rounds, and repeated in each of its rows; the "
+      "target's unculled_shaded_only is the unculled call on the shaded samples alone "
+      "(background removed before the call), speedup_vs_unculled_shaded_only against it";
   h["errors"] =
       "culled against unculled on the last run's rgb: max_abs_diff_vs_unculled over every "
       "channel (_rgb per channel); diff_allowance_ratio = max |culled - unculled| / "

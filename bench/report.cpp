@@ -73,6 +73,12 @@ void put_culling(Json& j, const Result& r, bool study) {
   j["light_count"] = c && c->light_count ? Json(c->light_count) : Json(nullptr);
   j["image"] = c && !c->image.empty() ? Json(c->image) : Json(nullptr);
   j["reached_lights_per_sample"] = c ? opt(c->reached_lights_per_sample) : Json(nullptr);
+  j["speedup_vs_unculled_shaded_only"] = c ? opt(c->shaded_only_speedup) : Json(nullptr);
+  Json so;
+  so["sample_lights_per_s"] = c ? opt(c->shaded_only_sample_lights_per_s) : Json(nullptr);
+  put_summary(so, "kernel_seconds", c ? c->shaded_only_kernel : std::nullopt);
+  put_summary(so, "end_to_end_seconds", c ? c->shaded_only_end_to_end : std::nullopt);
+  j["unculled_shaded_only"] = so;
 }
 
 // The rows' keys in order, shared by the JSON and the CSV.
@@ -594,6 +600,15 @@ void print_culling_table(std::ostream& os, const RunInfo& info,
       rows.push_back(&r);
     }
     if (!rows.empty()) print_cull_lines(os, rows, true);
+    for (const Result* r : rows) {
+      const CullFigures& c = *r->cull;
+      if (!c.shaded_only_speedup || !c.shaded_only_sample_lights_per_s) continue;
+      os << "  unculled on the shaded samples alone (background removed before the call): "
+         << ms(c.shaded_only_end_to_end) << " ms, "
+         << fmt("%.3f", *c.shaded_only_sample_lights_per_s * 1e-9)
+         << " G s-l/s; culled T = " << threshold_text(c.threshold) << " is "
+         << fmt("%.2fx", *c.shaded_only_speedup) << " that\n";
+    }
   }
   print_cull_legend(os);
   print_targets(os, info);
@@ -616,6 +631,9 @@ void derive_cull_rates(Result& r, std::size_t samples, unsigned lights) {
     c.speedup = c.unculled_end_to_end->median / r.end_to_end->median;
   if (r.kernel && c.unculled_kernel && r.kernel->median > 0)
     c.kernel_speedup = c.unculled_kernel->median / r.kernel->median;
+  c.shaded_only_sample_lights_per_s = rate(c.shaded_only_end_to_end);
+  if (r.end_to_end && c.shaded_only_end_to_end && r.end_to_end->median > 0)
+    c.shaded_only_speedup = c.shaded_only_end_to_end->median / r.end_to_end->median;
   r.gflops_per_s.reset();
   r.percent_of_roofline.reset();
 }

@@ -40,6 +40,10 @@ struct CullFigures {
   unsigned light_count = 0;
   std::string image;                                // "WxH"
   std::optional<double> reached_lights_per_sample;  // the distance test, ranged sets only
+  // The target only: the unculled run on the shaded samples alone (background removed before
+  // the call), which the unculled kernel otherwise shades and then masks.
+  std::optional<Summary> shaded_only_kernel, shaded_only_end_to_end;
+  std::optional<double> shaded_only_sample_lights_per_s, shaded_only_speedup;
 };
 
 // One row: a clshade mode, a peer or a roofline micro-kernel. Optional fields are null in the
