@@ -93,6 +93,43 @@ TEST(Features, LightsArePackedGroupByGroupInAStableOrder) {
   for (std::size_t i = 0; i < g.light_order.size(); ++i) EXPECT_EQ(g.light_order[i], i);
 }
 
+// Ranged and unranged lights of the same kind and attenuation form are separate groups (the
+// window is compiled in only where a light has a range), and group_starts delimits the groups
+// in packing order: each group's lights share kind, cone and range.
+TEST(Features, LightsWithARangeFormTheirOwnGroups) {
+  SceneDesc d = base_scene().desc();
+  d.lights.clear();
+  for (int i = 0; i < 6; ++i) {
+    Light l;
+    l.type = i < 3 ? LightType::Point : LightType::Spot;
+    l.cutoff = 40.0f;
+    l.attenuation = {0.0f, 0.0f, 1.0f};
+    l.range = (i % 3 == 1) ? 0.0f : 2.0f + i;
+    d.lights.push_back(l);
+  }
+  const SceneFeatures f = scene_features(Scene(d), true);
+  EXPECT_NE(f.defines.find("CLSHADE_ATT_QUADRATIC,0,1)"), std::string::npos) << f.defines;
+  EXPECT_NE(f.defines.find("CLSHADE_ATT_QUADRATIC,0,0)"), std::string::npos) << f.defines;
+  EXPECT_NE(f.defines.find("CLSHADE_ATT_QUADRATIC,1,1)"), std::string::npos) << f.defines;
+  EXPECT_NE(f.defines.find("CLSHADE_ATT_QUADRATIC,1,0)"), std::string::npos) << f.defines;
+  EXPECT_NE(f.defines.find("-DCLSHADE_GROUP_COUNT=4u"), std::string::npos) << f.defines;
+  ASSERT_EQ(f.group_starts.size(), 5u);
+  EXPECT_EQ(f.group_starts.front(), 0u);
+  EXPECT_EQ(f.group_starts.back(), d.lights.size());
+  for (std::size_t g = 0; g + 1 < f.group_starts.size(); ++g) {
+    ASSERT_LT(f.group_starts[g], f.group_starts[g + 1]) << "groups are never empty";
+    const Light& first = d.lights[f.light_order[f.group_starts[g]]];
+    for (std::size_t k = f.group_starts[g]; k < f.group_starts[g + 1]; ++k) {
+      const Light& l = d.lights[f.light_order[k]];
+      EXPECT_EQ(l.type, first.type);
+      EXPECT_EQ(l.range > 0.0f, first.range > 0.0f);
+    }
+  }
+  // The generic kernel: one group of every light.
+  const SceneFeatures g = scene_features(Scene(d), false);
+  EXPECT_EQ(g.group_starts, (std::vector<std::size_t>{0, d.lights.size()}));
+}
+
 // Random scenes across the feature combinations: each light kind alone and mixed, every
 // attenuation form, the three specular cases, integer and non-integer shininess, one material
 // or a table. Specialised and generic each stay within the precise bound of the double

@@ -50,7 +50,13 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
   //              final sum may cancel nothing, but tiny powers carry relative rounding noise;
   //   precise:   64 * 2^-23 * (1 + p) * |ref| + 2^-24, p the largest shininess or spot exponent;
   //   fast:      1/1024 absolute for ref in [0, 1], 1e-3 relative above.
+  //   lights with a range add 32 * 2^-24 times the term magnitude (without the window) in the
+  //   float modes: the window's relative condition number grows without bound at the range,
+  //   so its error is relative to the light's unwindowed term (docs/NUMERICS.md).
   double tolerance(const Scene& scene, double ref, double magnitude) const {
+    bool ranged = false;
+    for (const auto& l : scene.lights()) ranged = ranged || l.range > 0.0f;
+    const double window = ranged ? 32.0 * std::ldexp(1.0, -24) * magnitude : 0.0;
     switch (GetParam().precision) {
       case Precision::Reference:
         return 1e-12 * magnitude + 1e-300;
@@ -58,10 +64,11 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
         double p = 0;
         for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
         for (const auto& l : scene.lights()) p = std::max<double>(p, l.exponent);
-        return 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * std::abs(ref) + std::ldexp(1.0, -24);
+        return 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * std::abs(ref) + std::ldexp(1.0, -24) +
+               window;
       }
       case Precision::Fast:
-        return std::abs(ref) <= 1.0 ? 1.0 / 1024.0 : 1e-3 * std::abs(ref);
+        return (std::abs(ref) <= 1.0 ? 1.0 / 1024.0 : 1e-3 * std::abs(ref)) + window;
     }
     return 0;
   }
@@ -204,6 +211,19 @@ TEST_P(ShaderAgainstReference, MaskedSamplesAreZero) {
 }
 
 TEST_P(ShaderAgainstReference, ManyLights) { check_recipe(11, {8, 600, 416}, 67); }
+
+// Point and spot lights in [-3, 3]^3 with ranges from 1 to 5 over samples in [-1, 1]^3, so
+// that samples lie inside, near and beyond the window's edge of each.
+TEST_P(ShaderAgainstReference, PointAndSpotLightsWithRanges) {
+  std::mt19937 rng(23);
+  SceneDesc d = test::random_scene(rng, {1, 24, 24}).desc();
+  std::uniform_real_distribution<float> range(1.0f, 5.0f);
+  for (Light& l : d.lights)
+    if (l.type != LightType::Directional) l.range = range(rng);
+  const Scene scene(d);
+  const SampleBuffer samples = test::random_samples(rng, kSamples, 0);
+  check(scene, samples, samples.view());
+}
 
 TEST_P(ShaderAgainstReference, SceneWithoutLightsGivesAmbientAndEmission) {
   check_recipe(12, {0, 0, 0, SpecularModel::Phong, false, 3}, kSamples);
