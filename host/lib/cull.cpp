@@ -23,17 +23,30 @@ std::uint32_t spread_bits(std::uint32_t v) {
   return v;
 }
 
-// Stable LSD radix sort of `index` by `key`, 10 bits per pass over the low `bits` bits.
+// Stable LSD radix sort of `index` by `key`, 10 bits per pass over the low `bits` bits. The
+// histograms of every pass come from one read of the keys; a pass whose digit is the same for
+// every key is skipped.
 void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& index, int bits) {
   const std::size_t n = key.size();
+  const int passes = (bits + 9) / 10;
+  std::vector<std::array<std::size_t, 1024>> count(passes);
+  for (auto& c : count) c.fill(0);
+  for (std::uint64_t k : key)
+    for (int p = 0; p < passes; ++p) ++count[p][(k >> (10 * p)) & 0x3ffu];
   std::vector<std::uint64_t> key2(n);
   std::vector<std::uint32_t> index2(n);
-  for (int shift = 0; shift < bits; shift += 10) {
-    std::array<std::size_t, 1025> count{};
-    for (std::uint64_t k : key) ++count[((k >> shift) & 0x3ffu) + 1];
-    for (std::size_t i = 1; i < count.size(); ++i) count[i] += count[i - 1];
+  for (int p = 0; p < passes; ++p) {
+    std::array<std::size_t, 1024>& c = count[p];
+    if (std::find(c.begin(), c.end(), n) != c.end()) continue;  // one digit value only
+    std::size_t sum = 0;
+    for (std::size_t& v : c) {
+      const std::size_t here = v;
+      v = sum;
+      sum += here;
+    }
+    const int shift = 10 * p;
     for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t d = count[(key[i] >> shift) & 0x3ffu]++;
+      const std::size_t d = c[(key[i] >> shift) & 0x3ffu]++;
       key2[d] = key[i];
       index2[d] = index[i];
     }
