@@ -33,8 +33,10 @@ void radix_sort(std::vector<std::uint64_t>& key, std::vector<std::uint32_t>& ind
   for (auto& c : count) c.fill(0);
   for (std::uint64_t k : key)
     for (int p = 0; p < passes; ++p) ++count[p][(k >> (10 * p)) & 0x3ffu];
-  std::vector<std::uint64_t> key2(n);
-  std::vector<std::uint32_t> index2(n);
+  thread_local std::vector<std::uint64_t> key2;
+  thread_local std::vector<std::uint32_t> index2;
+  key2.resize(n);
+  index2.resize(n);
   for (int p = 0; p < passes; ++p) {
     std::array<std::size_t, 1024>& c = count[p];
     if (std::find(c.begin(), c.end(), n) != c.end()) continue;  // one digit value only
@@ -389,25 +391,9 @@ void choose(const std::vector<std::uint32_t>& candidates, const std::vector<doub
 std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_width,
                                       unsigned tile_size, const double lo[3], const double hi[3]) {
   const std::size_t n = samples.size();
-  std::vector<std::uint32_t> order;
-  std::vector<std::uint64_t> key;
-  order.reserve(n);
-  key.reserve(n);
   double scale[3];
   for (int k = 0; k < 3; ++k) scale[k] = hi[k] > lo[k] ? 1023.0 / (hi[k] - lo[k]) : 0.0;
-  // Screen tiles: regions of 16 tiles' pixels (64 x 64 for tiles of 256), numbered row by
-  // row; within a region, Morton order of the positions, so that a tile does not mix a
-  // foreground object with the background behind it.
-  std::size_t side = 1;
-  while (side * side < 16 * std::size_t{tile_size}) side *= 2;
-  const std::size_t regions_x = image_width ? (image_width + side - 1) / side : 0;
-  int region_bits = 0;
-  if (image_width) {
-    const std::size_t regions = regions_x * ((n / image_width + side - 1) / side);
-    while ((std::size_t{1} << region_bits) < regions) ++region_bits;
-  }
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!shaded(samples, i)) continue;
+  auto morton = [&](std::size_t i) {
     float p[3];
     load(samples.positions, i, p);
     std::uint64_t code = 0;
@@ -415,14 +401,45 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
       const double q = std::min(1023.0, std::max(0.0, (p[k] - lo[k]) * scale[k]));
       code |= static_cast<std::uint64_t>(spread_bits(static_cast<std::uint32_t>(q))) << k;
     }
-    if (image_width) {
-      const std::size_t region = (i / image_width / side) * regions_x + (i % image_width) / side;
-      code |= static_cast<std::uint64_t>(region) << 30;
+    return code;
+  };
+  std::vector<std::uint32_t> order;
+  std::vector<std::uint64_t> key;
+  order.reserve(n);
+  key.reserve(n);
+  if (image_width == 0) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!shaded(samples, i)) continue;
+      key.push_back(morton(i));
+      order.push_back(static_cast<std::uint32_t>(i));
     }
-    key.push_back(code);
-    order.push_back(static_cast<std::uint32_t>(i));
+    radix_sort(key, order, 30);
+    return order;
   }
-  radix_sort(key, order, 30 + region_bits);
+  // Screen tiles: regions of 16 tiles' pixels (64 x 64 for tiles of 256), row by row; within a
+  // region, Morton order of the positions, so that a tile does not mix a foreground object with
+  // the background behind it. Each region is sorted on its own, in cache.
+  std::size_t side = 1;
+  while (side * side < 16 * std::size_t{tile_size}) side *= 2;
+  const std::size_t height = n / image_width;
+  std::vector<std::uint64_t> region_key;
+  std::vector<std::uint32_t> region_order;
+  for (std::size_t ry = 0; ry < height; ry += side) {
+    for (std::size_t rx = 0; rx < image_width; rx += side) {
+      region_key.clear();
+      region_order.clear();
+      for (std::size_t y = ry; y < std::min(ry + side, height); ++y) {
+        for (std::size_t x = rx; x < std::min(rx + side, image_width); ++x) {
+          const std::size_t i = y * image_width + x;
+          if (!shaded(samples, i)) continue;
+          region_key.push_back(morton(i));
+          region_order.push_back(static_cast<std::uint32_t>(i));
+        }
+      }
+      radix_sort(region_key, region_order, 30);
+      order.insert(order.end(), region_order.begin(), region_order.end());
+    }
+  }
   return order;
 }
 
