@@ -543,25 +543,27 @@ struct SweepCase {
 // Light counts 1, 7, 64, 512, 4096, each with and without ranges, built once for the file. The
 // specular model alternates so that each count sees both with one of the range settings, and both
 // models see ranges. Samples and tile sizes are kept small enough for the file to stay fast:
-// 2048 samples (1024 with 4096 lights), tiles of 16 to 256 samples so that every scene has 8 to
-// 128 tiles.
+// 2048 samples (1024 with 512 lights, 256 with 4096), tiles of 16 to 256 samples so that every
+// scene has 8 to 128 tiles.
 SweepCase& sweep_case(int lights, bool ranges) {
   static std::map<std::pair<int, bool>, SweepCase> cases;
   SweepCase& sc = cases[{lights, ranges}];
   if (sc.scene) return sc;
   const int index = lights == 1 ? 0 : lights == 7 ? 1 : lights == 64 ? 2 : lights == 512 ? 3 : 4;
-  const unsigned tile_size[] = {16, 32, 256, 128, 64};
+  const unsigned tile_size[] = {16, 32, 256, 64, 16};
   const unsigned seed = 100 + 10 * index + (ranges ? 1 : 0);
   const SpecularModel model = (index + ranges) % 2 ? SpecularModel::Blinn : SpecularModel::Phong;
   sc.scene = std::make_unique<Scene>(
       random_culling_scene(seed, lights, ranges, model, /*clamp=*/lights == 7 && !ranges));
   std::mt19937 rng(seed + 1000);
-  const std::size_t n = lights == 4096 ? 1024 : 2048;
+  const std::size_t n = lights == 4096 ? 256 : lights == 512 ? 1024 : 2048;
   // Counting lights above T needs the reference of each light alone: only for the smaller scenes.
   const std::vector<double> above =
       lights <= 64 ? std::vector<double>{kThresholds[1], kThresholds[2]} : std::vector<double>{};
   sc.sets[0] = prepare(*sc.scene, test::random_samples(rng, n, 5), 0, tile_size[index], above);
-  sc.sets[1] = prepare(*sc.scene, image_samples(rng, 64, n / 64, 5), 64, tile_size[index], above);
+  const std::size_t width = n == 2048 ? 64 : n == 1024 ? 32 : 16;
+  sc.sets[1] =
+      prepare(*sc.scene, image_samples(rng, width, n / width, 5), width, tile_size[index], above);
   return sc;
 }
 
@@ -594,9 +596,11 @@ class CullAgainstUnculled : public testing::TestWithParam<Mode> {
       ShadeOptions o = options(p);
       o.specialise = false;
       const bool against_reference = precision() == Precision::Precise;
-      check_thresholds(p, o, kAllThresholds, against_reference);
+      const std::vector<Shaded> runs = check_thresholds(p, o, kAllThresholds, against_reference);
+      // The normal cone changes nothing unculled or at T = 0: those runs serve again.
       o.cull_normal_cone = false;
-      check_thresholds(p, o, {0.0, 1.0 / 64.0}, false);
+      o.cull_threshold = 1.0 / 64.0;
+      check_culled(p, o, shade(*p.scene, p.samples, o), runs.back(), &runs[0], nullptr);
     }
   }
 };
@@ -624,7 +628,8 @@ TEST_P(CullAgainstUnculled, SpecialisedKernel) {
 TEST_P(CullAgainstUnculled, ZeroThresholdWithoutRangesIsBitIdentical) {
   for (int lights : {7, 64}) {
     for (bool specialise : {false, true}) {
-      if (lights == 7 && specialise) continue;  // one specialised build per mode is enough
+      // The specialised kernel is built anew for each scene and mode: once, in one mode.
+      if (specialise && (lights == 7 || precision() != Precision::Precise)) continue;
       for (auto& set : sweep_case(lights, false).sets) {
         ShadeOptions o = options(*set);
         o.specialise = specialise;
@@ -1096,7 +1101,8 @@ TEST_P(CullEdges, NormalConeLeavesOutLightsBehindEverySample) {
     const std::vector<Shaded> runs = check_thresholds(*p, o, {0.0, 1.0 / 1024.0}, true);
     expect_every_count(*p, runs[1], 8, describe(*p, o) + ", T = 1/1024");
     o.cull_normal_cone = false;
-    check_thresholds(*p, o, {0.0, 1.0 / 1024.0}, false);
+    o.cull_threshold = 1.0 / 1024.0;
+    check_culled(*p, o, shade(scene, p->samples, o), runs.back(), &runs[0], nullptr);
   }
 }
 
