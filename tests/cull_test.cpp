@@ -680,6 +680,11 @@ class CullAgainstUnculled : public testing::TestWithParam<Mode> {
       o.specialise = false;
       const bool against_reference = precision() == Precision::Precise;
       const std::vector<Shaded> runs = check_thresholds(p, o, kAllThresholds, against_reference);
+      // Half the lights are dimmed to 1e-5..1e-2: with 64 lights or more, dozens of bounds far
+      // below 1/64 fit in every tile's budget, so T = 1/64 evaluates fewer lights than T = 0.
+      if (lights >= 64)
+        EXPECT_LT(runs[2].stats.mean_lights, runs[0].stats.mean_lights)
+            << describe(p, o) << ": T = 1/64 against T = 0";
       // The normal cone changes nothing unculled or at T = 0: those runs serve again.
       o.cull_normal_cone = false;
       o.cull_threshold = 1.0 / 64.0;
