@@ -38,10 +38,10 @@
 
 /* What the light loop needs to know about the W samples of this work-item. */
 typedef struct {
-  realv vx, vy, vz;       /* position */
-  realv nx, ny, nz;       /* unit normal, or 0 */
-  realv ex, ey, ez;       /* unit direction to the eye, or 0 */
-  realv n_dot_e, e_dot_e; /* e.e is 1, or 0 for an eye at the sample */
+  realv vx, vy, vz; /* position */
+  realv nx, ny, nz; /* unit normal, or 0 */
+  realv ex, ey, ez; /* unit direction to the eye, or 0 */
+  realv n_dot_e;
   realv shininess;
   uint int_shininess; /* the shininess when it is the same integer <= 256 in every lane */
   uintv shininess_u;  /* per lane, when every material's shininess is an integer <= 256 */
@@ -145,16 +145,19 @@ static inline void CLSHADE_FN(add_light)(__global const light_t* restrict light_
   acc->dif_g += wd * light.color_g;
   acc->dif_b += wd * light.color_b;
   if (spec != CLSHADE_SPEC_NONE) {
-    const realv l_dot_e = lx * smp->ex + ly * smp->ey + lz * smp->ez;
     realv x;
     if (spec == CLSHADE_SPEC_BLINN) {
-      /* n.h with h = (L + e) / |L + e|; |L + e|^2 = L.L + 2 L.e + e.e (L.L and e.e are 1,
-       * or 0 for a light at the sample or an eye at the sample). */
-      const realv l_dot_l = lx * lx + ly * ly + lz * lz;
-      const realv h2 = l_dot_l + (REAL)2 * l_dot_e + smp->e_dot_e;
-      x = (h2 > (REAL)0) ? (n_dot_l + smp->n_dot_e) * CLSHADE_FN(rsqrtv)(h2) : (realv)(REAL)0;
+      /* n.h with h = (L + e) / |L + e|, from the components of L + e: where the light is
+       * nearly behind the sample as seen from the eye (L ~ -e), 1 + 2 L.e + 1 and n.L + n.e
+       * would cancel; the sum of the vectors does not. L or e is 0 for a light or an eye at
+       * the sample; both 0 gives h = 0 and no highlight. */
+      const realv hx = lx + smp->ex, hy = ly + smp->ey, hz = lz + smp->ez;
+      const realv h2 = hx * hx + hy * hy + hz * hz;
+      x = (h2 > (REAL)0) ? (smp->nx * hx + smp->ny * hy + smp->nz * hz) * CLSHADE_FN(rsqrtv)(h2)
+                         : (realv)(REAL)0;
     } else {
       /* R.e with R = 2 (n.L) n - L. */
+      const realv l_dot_e = lx * smp->ex + ly * smp->ey + lz * smp->ez;
       x = (REAL)2 * n_dot_l * smp->n_dot_e - l_dot_e;
     }
     x = clamp(x, (REAL)0, (REAL)1);
@@ -220,7 +223,6 @@ __kernel void KERNEL_NAME(
     ez *= inv;
   }
   const realv n_dot_e = nx * ex + ny * ey + nz * ez;
-  const realv e_dot_e = ex * ex + ey * ey + ez * ez;
 
   /* Material of each sample; indices beyond the table are clamped (the host rejects them
    * before dispatch, this only guarantees that the device never reads out of bounds). */
@@ -284,7 +286,6 @@ __kernel void KERNEL_NAME(
   smp.ey = ey;
   smp.ez = ez;
   smp.n_dot_e = n_dot_e;
-  smp.e_dot_e = e_dot_e;
   smp.shininess = shininess;
   smp.int_shininess = int_shininess;
   smp.shininess_u = CLSHADE_CAT(convert_, uintv)(shininess);

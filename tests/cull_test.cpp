@@ -167,14 +167,12 @@ bool has_range(const Light& l) { return l.type != LightType::Directional && l.ra
 constexpr double kReachMargin = 1e-5;
 
 // Blinn's half-vector h = (L + e) / |L + e| has no direction where L = -e (a light behind a
-// sample seen from the back), and near there float rounding of L and e of a few 2^-24 becomes an
-// error of a few 2^-24 / |L + e| in h, which the power multiplies by p. The precise kernel then
-// misses its documented bound against the double reference, culled or not: 1.4 to 15 times at
-// |L + e| from 0.033 down to 0.0056 in these scenes (all on back-facing samples, n.e < 0).
-// docs/NUMERICS.md does not list this among the places the bounds do not hold, and
-// test::discontinuity_margin does not cover it, so the comparisons with the reference leave out
-// samples with |L + e| below this margin (and count them); culled against unculled keeps them.
-constexpr double kHalfVectorMargin = 0.1;
+// sample seen from the back, n.e < 0 < n.L), and near there the float rounding of L and e, a few
+// 2^-24, becomes an error of a few 2^-24 / |L + e| in n.h, which the power multiplies by p: the
+// precise bound 64 * 2^-23 * (1 + p) holds down to |L + e| of about 1/64 (docs/NUMERICS.md).
+// The comparisons with the reference leave out samples below this margin, with room for the
+// constant, and count them; culled against unculled keeps them.
+constexpr double kHalfVectorMargin = 0.04;
 
 // Everything the checks need that depends only on the scene and the samples, computed once.
 struct Prepared {

@@ -225,6 +225,42 @@ TEST_P(ShaderAgainstReference, PointAndSpotLightsWithRanges) {
   check(scene, samples, samples.view());
 }
 
+// Blinn with the light almost straight behind a back-facing sample as seen from the eye
+// (L ~ -e, n.e < 0 < n.L): |L + e| runs from 0.02 to 0.27 across the samples. The half-vector is
+// computed from the components of L + e; the older 1 + 2 L.e + 1 and n.L + n.e cancelled here and
+// missed the precise bound by up to 15 times.
+TEST_P(ShaderAgainstReference, BlinnWithTheLightNearlyOppositeTheEye) {
+  SceneDesc d;
+  d.eye = {0.0f, 0.0f, 5.0f};
+  d.specular_model = SpecularModel::Blinn;
+  Material m;
+  m.name = "gloss";
+  m.diffuse = {0.5f, 0.5f, 0.5f};
+  m.specular = {1.0f, 0.8f, 0.6f};
+  m.shininess = 16.6555f;
+  d.materials = {m};
+  Light l;
+  l.type = LightType::Point;
+  l.position = {0.0f, 0.0f, -3.0f};
+  l.attenuation = {1.0f, 0.0f, 0.0f};
+  l.color = {3.0f, 4.0f, 0.3f};
+  d.lights = {l};
+  const Scene scene(d);
+  SampleBuffer samples;
+  const std::size_t n = 257;
+  samples.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float t = static_cast<float>(i) / (n - 1);
+    samples.px[i] = 0.04f + 0.46f * t;  // |L + e| ~ 0.53 x
+    samples.py[i] = 0.01f * std::sin(40.0f * t);
+    samples.pz[i] = 0.0f;
+    samples.nx[i] = -1.0f;
+    samples.ny[i] = 0.05f * std::cos(30.0f * t);
+    samples.nz[i] = -0.3f;
+  }
+  check(scene, samples, samples.view());
+}
+
 TEST_P(ShaderAgainstReference, SceneWithoutLightsGivesAmbientAndEmission) {
   check_recipe(12, {0, 0, 0, SpecularModel::Phong, false, 3}, kSamples);
 }

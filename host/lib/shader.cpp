@@ -452,8 +452,9 @@ unsigned cull_tile_size(const ShadeOptions& options) {
 // Culling options that are wrong whatever the scene.
 void check_cull_options(const ShadeOptions& options, std::size_t n) {
   const double t = options.cull_threshold;
-  if (std::isnan(t) || t == std::numeric_limits<double>::infinity())
-    throw InputError("cull threshold " + std::to_string(t) + " is not a finite number");
+  if (!std::isfinite(t))
+    throw InputError("cull threshold " + std::to_string(t) +
+                     " is not a finite number (a negative one turns culling off)");
   if (t < 0) return;
   const unsigned size = cull_tile_size(options);
   if (size < 16 || size > 4096 || (size & (size - 1)) != 0)

@@ -65,7 +65,7 @@ struct ShadeOptions {
   std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
 
   // Light culling (docs/CULLING.md). Negative (the default): every sample evaluates every
-  // light. T >= 0: samples are grouped into spatial tiles and each tile evaluates only its own
+  // light; NaN and infinities are InputErrors. T >= 0: samples are grouped into spatial tiles and each tile evaluates only its own
   // list of lights. A light is left out of a tile when its `range` misses the tile (exact), and,
   // for T > 0, when the summed upper bounds of the lights left out stay within T per colour
   // channel, in output units. Every output channel then differs from the unculled result by at
