@@ -702,6 +702,11 @@ void shade_culled(Context::Impl& ctx, cl::Program& program, const Plan& plan, co
   }
   if (!materials.empty())
     for (std::size_t j = 0; j < m; ++j) materials[j] = samples.material(order[j]);
+  // With half storage the kernels see half-rounded positions and normals: bound those, so that
+  // the tiles' boxes and cones hold what is shaded (the rounding is the same the second time).
+  if (options.half_storage)
+    for (auto& plane : planes)
+      for (float& v : plane) v = cl_half_to_float(to_half(v));
   const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
                            {planes[3].data(), planes[4].data(), planes[5].data()},
                            m};
