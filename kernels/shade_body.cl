@@ -194,6 +194,20 @@ __kernel void KERNEL_NAME(
   if (local_first >= count) return;
   const ulong s = first + local_first;
 
+  /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
+  if (mask) {
+    uint any_ = 0u;
+    for (int j = 0; j < W; ++j) any_ |= mask[s + j];
+    if (any_ == 0u) {
+      const realv zero = (realv)(REAL)0;
+      CLSHADE_STORE_RGB(out_rgb, s, zero, zero, zero);
+      if (out_ambient) CLSHADE_STORE_RGB(out_ambient, s, zero, zero, zero);
+      if (out_diffuse) CLSHADE_STORE_RGB(out_diffuse, s, zero, zero, zero);
+      if (out_specular) CLSHADE_STORE_RGB(out_specular, s, zero, zero, zero);
+      return;
+    }
+  }
+
   /* Position and normal. The normal is scaled by its largest component before normalising, so
    * that neither squaring a huge component overflows nor squaring a tiny one underflows; a zero
    * normal stays zero (no diffuse, no specular). */

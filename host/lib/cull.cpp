@@ -4,7 +4,8 @@
 #include <array>
 #include <cfloat>
 #include <cmath>
-#include <thread>
+
+#include "parallel.hpp"
 
 namespace clshade {
 
@@ -330,24 +331,6 @@ Box union_box(const std::vector<TileInfo>& tiles, std::size_t t0, std::size_t t1
   return make_box(lo, hi, lit, NormalCone{});
 }
 
-// Runs fn(begin, end) over [0, count) split into one contiguous slice per host thread.
-template <typename Fn>
-void parallel_for(std::size_t count, Fn fn) {
-  const unsigned threads =
-      std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
-  if (threads == 1 || count < 2) {
-    fn(std::size_t{0}, count);
-    return;
-  }
-  std::vector<std::thread> pool;
-  const std::size_t per = (count + threads - 1) / threads;
-  for (unsigned k = 0; k < threads; ++k) {
-    const std::size_t b0 = std::min(count, k * per), b1 = std::min(count, b0 + per);
-    if (b0 < b1) pool.emplace_back(fn, b0, b1);
-  }
-  for (std::thread& th : pool) th.join();
-}
-
 // One tile's choice: the packed indices it keeps (ascending) and the summed bound it dropped.
 struct Choice {
   std::vector<std::uint32_t> kept;
@@ -406,8 +389,8 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   std::vector<std::uint32_t> order;
   std::vector<std::uint64_t> key;
   order.reserve(n);
-  key.reserve(n);
   if (image_width == 0) {
+    key.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
       if (!shaded(samples, i)) continue;
       key.push_back(morton(i));
@@ -422,24 +405,30 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   std::size_t side = 1;
   while (side * side < 16 * std::size_t{tile_size}) side *= 2;
   const std::size_t height = n / image_width;
-  std::vector<std::uint64_t> region_key;
-  std::vector<std::uint32_t> region_order;
-  for (std::size_t ry = 0; ry < height; ry += side) {
-    for (std::size_t rx = 0; rx < image_width; rx += side) {
-      region_key.clear();
-      region_order.clear();
-      for (std::size_t y = ry; y < std::min(ry + side, height); ++y) {
-        for (std::size_t x = rx; x < std::min(rx + side, image_width); ++x) {
-          const std::size_t i = y * image_width + x;
-          if (!shaded(samples, i)) continue;
-          region_key.push_back(morton(i));
-          region_order.push_back(static_cast<std::uint32_t>(i));
+  const std::size_t rows = (height + side - 1) / side;
+  std::vector<std::vector<std::uint32_t>> row_order(rows);
+  parallel_for(rows, [&](std::size_t r0, std::size_t r1) {
+    std::vector<std::uint64_t> region_key;
+    std::vector<std::uint32_t> region_order;
+    for (std::size_t r = r0; r < r1; ++r) {
+      const std::size_t ry = r * side;
+      for (std::size_t rx = 0; rx < image_width; rx += side) {
+        region_key.clear();
+        region_order.clear();
+        for (std::size_t y = ry; y < std::min(ry + side, height); ++y) {
+          for (std::size_t x = rx; x < std::min(rx + side, image_width); ++x) {
+            const std::size_t i = y * image_width + x;
+            if (!shaded(samples, i)) continue;
+            region_key.push_back(morton(i));
+            region_order.push_back(static_cast<std::uint32_t>(i));
+          }
         }
+        radix_sort(region_key, region_order, 30);
+        row_order[r].insert(row_order[r].end(), region_order.begin(), region_order.end());
       }
-      radix_sort(region_key, region_order, 30);
-      order.insert(order.end(), region_order.begin(), region_order.end());
     }
-  }
+  });
+  for (const auto& r : row_order) order.insert(order.end(), r.begin(), r.end());
   return order;
 }
 

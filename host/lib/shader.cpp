@@ -19,6 +19,7 @@
 #include "cull.hpp"
 #include "features.hpp"
 #include "layout.h"
+#include "parallel.hpp"
 #include "program_cache.hpp"
 
 namespace clshade {
@@ -684,21 +685,23 @@ void shade_culled(Context::Impl& ctx, cl::Program& program, const Plan& plan, co
   for (int a = 0; a < 2; ++a) {
     const Vec3Input& v = *vecs[a];
     const bool rebase = a == 0 && rebase_samples;
-    if (v.is_planar() && !rebase) {
-      const float* src[3] = {v.x, v.y, v.z};
-      for (int k = 0; k < 3; ++k) {
-        float* dst = planes[3 * a + k].data();
-        for (std::size_t j = 0; j < m; ++j) dst[j] = src[k][order[j]];
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      if (v.is_planar() && !rebase) {
+        const float* src[3] = {v.x, v.y, v.z};
+        for (int k = 0; k < 3; ++k) {
+          float* dst = planes[3 * a + k].data();
+          for (std::size_t j = j0; j < j1; ++j) dst[j] = src[k][order[j]];
+        }
+        return;
       }
-      continue;
-    }
-    for (std::size_t j = 0; j < m; ++j) {
-      float xyz[3];
-      v.get(order[j], xyz);
-      for (int k = 0; k < 3; ++k)
-        planes[3 * a + k][j] =
-            rebase ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
-    }
+      for (std::size_t j = j0; j < j1; ++j) {
+        float xyz[3];
+        v.get(order[j], xyz);
+        for (int k = 0; k < 3; ++k)
+          planes[3 * a + k][j] =
+              rebase ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
+      }
+    });
   }
   if (!materials.empty())
     for (std::size_t j = 0; j < m; ++j) materials[j] = samples.material(order[j]);
@@ -750,9 +753,13 @@ void shade_culled(Context::Impl& ctx, cl::Program& program, const Plan& plan, co
   // Scatter. Samples that were not tiled are 0.
   for (int i = 0; i < 4; ++i) {
     if (!user_out[i]) continue;
-    std::fill(user_out[i], user_out[i] + 3 * n, 0.0f);
-    for (std::size_t j = 0; j < m; ++j)
-      for (int k = 0; k < 3; ++k) user_out[i][3 * order[j] + k] = staged[i][3 * j + k];
+    if (m < n) std::fill(user_out[i], user_out[i] + 3 * n, 0.0f);
+    float* dst = user_out[i];
+    const float* src = staged[i].data();
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j)
+        for (int k = 0; k < 3; ++k) dst[3 * order[j] + k] = src[3 * j + k];
+    });
   }
   if (out.rgb_double) {
     std::fill(out.rgb_double, out.rgb_double + 3 * n, 0.0);
