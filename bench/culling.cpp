@@ -552,18 +552,8 @@ int run_culling(const Options& opt, const std::string& cmdline) {
   table_part["reached_lights_per_sample"] = table_reach.mean;
   table_part["reached_lights_min"] = table_reach.min;
   table_part["reached_lights_max"] = table_reach.max;
-  h["run_seconds"] = seconds_since(t_start);
-  h["load_average_start"] = load_start;
-  h["load_average_end"] = load_average();
-
-  if (opt.json) {
-    std::cout << to_json(info, results).dump(2) << "\n";
-  } else if (opt.csv) {
-    print_csv(std::cout, results);
-  } else {
-    print_culling_table(std::cout, info, results);
-    std::cout << "\nrun time " << h["run_seconds"].get<double>() << " s\n";
-  }
+  emit_run(std::cout, info, results, opt.json, opt.csv, seconds_since(t_start), load_start,
+           print_culling_table);
   return failed ? 1 : 0;
 }
 

@@ -278,18 +278,8 @@ int run(const Options& opt, const std::string& cmdline) {
       t.description += " (not with --cull-threshold)";
     }
   }
-  h["run_seconds"] = seconds_since(t_start);
-  h["load_average_start"] = load_start;
-  h["load_average_end"] = load_average();
-
-  if (opt.json) {
-    std::cout << to_json(info, rows).dump(2) << "\n";
-  } else if (opt.csv) {
-    print_csv(std::cout, rows);
-  } else {
-    print_table(std::cout, info, rows);
-    std::cout << "\nrun time " << h["run_seconds"].get<double>() << " s\n";
-  }
+  emit_run(std::cout, info, rows, opt.json, opt.csv, seconds_since(t_start), load_start,
+           print_table);
   return failed ? 1 : 0;
 }
 

@@ -5,6 +5,8 @@
 #include <iomanip>
 #include <sstream>
 
+#include "machine.hpp"
+
 namespace clshade::bench {
 namespace {
 
@@ -636,6 +638,22 @@ void derive_cull_rates(Result& r, std::size_t samples, unsigned lights) {
     c.shaded_only_speedup = c.shaded_only_end_to_end->median / r.end_to_end->median;
   r.gflops_per_s.reset();
   r.percent_of_roofline.reset();
+}
+
+void emit_run(std::ostream& os, RunInfo& info, const std::vector<Result>& results, bool json,
+              bool csv, double run_seconds, double load_start, TablePrinter table) {
+  nlohmann::ordered_json& h = info.header;
+  h["run_seconds"] = run_seconds;
+  h["load_average_start"] = load_start;
+  h["load_average_end"] = load_average();
+  if (json) {
+    os << to_json(info, results).dump(2) << "\n";
+  } else if (csv) {
+    print_csv(os, results);
+  } else {
+    table(os, info, results);
+    os << "\nrun time " << run_seconds << " s\n";
+  }
 }
 
 }  // namespace clshade::bench

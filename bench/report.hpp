@@ -124,6 +124,12 @@ void print_specialisation_table(std::ostream& os, const RunInfo& info,
 // The --culling tables: the target, then one line per light set, count and threshold.
 void print_culling_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
 
+// Ends a run: records its time and the load at its end in the header, then writes it to `os`
+// as JSON, as CSV, or as `table` followed by the run time.
+using TablePrinter = void (*)(std::ostream&, const RunInfo&, const std::vector<Result>&);
+void emit_run(std::ostream& os, RunInfo& info, const std::vector<Result>& results, bool json,
+              bool csv, double run_seconds, double load_start, TablePrinter table);
+
 // With --cull-threshold and --culling: moves a culled row's rates to whole-call time (the
 // kernel-time rates go to cull->kernel_*), fills the unculled rates and the speed-ups, and
 // drops GFLOP/s and % of roofline, whose nominal flops count lights that were not evaluated.

@@ -647,18 +647,8 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   h["reference_seconds"] = reference_seconds;
   h["reference_threads"] = ref_threads;
   info.targets = evaluate_targets(rows, opt.modes);
-  h["run_seconds"] = seconds_since(t_start);
-  h["load_average_start"] = load_start;
-  h["load_average_end"] = load_average();
-
-  if (opt.json) {
-    std::cout << to_json(info, results).dump(2) << "\n";
-  } else if (opt.csv) {
-    print_csv(std::cout, results);
-  } else {
-    print_specialisation_table(std::cout, info, results);
-    std::cout << "\nrun time " << h["run_seconds"].get<double>() << " s\n";
-  }
+  emit_run(std::cout, info, results, opt.json, opt.csv, seconds_since(t_start), load_start,
+           print_specialisation_table);
   return failed ? 1 : 0;
 }
 

@@ -20,33 +20,8 @@ namespace fs = std::filesystem;
 
 using test::CliRun;
 
-struct Image {
-  int width = 0, height = 0, channels = 0;
-  std::vector<std::string> names;
-  std::vector<float> pixels;
-  int channel(const std::string& name) const {
-    auto it = std::find(names.begin(), names.end(), name);
-    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
-  }
-  float at(std::size_t i, int c) const { return pixels[i * channels + c]; }
-};
-
-Image read_image(const std::string& path) {
-  Image img;
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) {
-    ADD_FAILURE() << "cannot read " << path << ": " << OIIO::geterror();
-    return img;
-  }
-  const OIIO::ImageSpec& spec = in->spec();
-  img.width = spec.width;
-  img.height = spec.height;
-  img.channels = spec.nchannels;
-  img.names = spec.channelnames;
-  img.pixels.resize(static_cast<std::size_t>(img.width) * img.height * img.channels);
-  EXPECT_TRUE(in->read_image(0, 0, 0, img.channels, OIIO::TypeDesc::FLOAT, img.pixels.data()));
-  return img;
-}
+using test::Image;
+using test::read_image;
 
 bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

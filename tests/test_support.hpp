@@ -63,4 +63,18 @@ struct CliRun {
 };
 CliRun run_cli(const std::string& args, const std::string& env = "");
 
+// An image read back with OpenImageIO as float: every channel, interleaved, pixel by pixel.
+struct Image {
+  int width = 0, height = 0, channels = 0;
+  std::vector<std::string> names;
+  std::vector<float> pixels;
+  // The index of the channel called `name`, or -1.
+  int channel(const std::string& name) const;
+  float at(std::size_t pixel, int c) const { return pixels[pixel * channels + c]; }
+  float at(int x, int y, int c) const { return at(static_cast<std::size_t>(y) * width + x, c); }
+};
+
+// Reads `path`; a failure to read is a test failure and gives an empty image.
+Image read_image(const std::string& path);
+
 }  // namespace clshade::test
