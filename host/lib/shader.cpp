@@ -9,7 +9,6 @@
 #include <cstddef>
 #include <cstring>
 #include <limits>
-#include <numeric>
 #include <sstream>
 #include <vector>
 
@@ -251,15 +250,16 @@ void set_mem(cl::Kernel& k, cl_uint i, cl_mem m) {
   if (err != CL_SUCCESS) throw OpenCLError("clSetKernelArg", err);
 }
 
-// Enqueues the vector kernel over the whole groups of W samples and the scalar kernel over the
-// rest (or the scalar kernel over everything). Buffers start at sample `first`.
-// Per-tile light lists on the device (culling); `base` is the chunk's first sample.
+// Per-tile light lists on the device (culling); `base` is the chunk's first sample, `shift`
+// log2 of the tile size. All null: every sample evaluates every light.
 struct RawLists {
   cl_mem starts = nullptr, lights = nullptr;
   std::size_t base = 0;
   cl_uint shift = 0;
 };
 
+// Enqueues the vector kernel over the whole groups of W samples and the scalar kernel over the
+// rest (or the scalar kernel over everything). Buffers start at sample `first`.
 void enqueue_shading(Context::Impl& ctx, cl::Program& program, const Plan& plan,
                      const SceneArgs& scene, const RawSamples& in, const RawOutputs& out,
                      const RawLists& lists, std::vector<cl::Event>& events) {
