@@ -1242,6 +1242,28 @@ TEST(Cull, TileSizeZeroIs256) {
   }
 }
 
+// A memory budget that splits the tiled samples into chunks (of 1024 samples here, the smallest
+// chunk, a whole number of tiles, so tile t is the same samples whatever the chunking) gives the
+// same bits as one dispatch, with tiles of 16 and 256 samples.
+TEST(Cull, ChunkedDispatchGivesTheSameBitsAsOneChunk) {
+  SweepCase& sc = sweep_case(64, true);
+  for (auto& set : sc.sets) {
+    ASSERT_GT(set->samples.size(), 1024u) << "a single chunk would prove nothing";
+    for (unsigned tile : {16u, 256u}) {
+      ShadeOptions o = options_for(*set, Precision::Precise, KernelShape::Vector);
+      o.cull_threshold = 1.0 / 1024.0;
+      o.cull_tile_size = tile;
+      const Shaded whole = shade(*sc.scene, set->samples, o);
+      o.memory_budget_bytes = 64 * 1024;  // under 1024 samples of inputs and outputs
+      const Shaded chunked = shade(*sc.scene, set->samples, o);
+      for (int t = 0; t < 4; ++t) EXPECT_EQ(whole.out[t], chunked.out[t]) << kTermNames[t];
+      EXPECT_EQ(whole.lights, chunked.lights);
+      EXPECT_EQ(whole.stats.cull_bound, chunked.stats.cull_bound);
+      EXPECT_GT(whole.stats.tiles, 0u);
+    }
+  }
+}
+
 // Half storage: the samples are rounded to half before prepare(), as the library rounds them, so
 // the counts refer to what the device shades; culled against unculled with half storage on both.
 TEST(Cull, HalfStorage) {
