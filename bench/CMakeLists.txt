@@ -3,7 +3,8 @@ find_package(nlohmann_json CONFIG REQUIRED)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The bench's own kernels, embedded like the library's (array clshade::embedded::bench_kernels).
-clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl)
+clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl
+  tile_lists.cl)
 
 add_executable(clshade-bench
   main.cpp
@@ -19,6 +20,7 @@ add_executable(clshade-bench
   specialisation.cpp
   culling.cpp
   cull_compare.cpp
+  list_build.cpp
   opencl_util.cpp
   peers/host_scene.cpp
   peers/scalar.cpp
@@ -26,8 +28,9 @@ add_executable(clshade-bench
   peers/naive_kernel.cpp
   peers/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp)
+# host/lib: the list-build comparison times the library's own light-list builder.
 target_include_directories(clshade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_SOURCE_DIR}/host/lib ${CMAKE_SOURCE_DIR}/kernels)
 target_compile_definitions(clshade-bench PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(clshade-bench PRIVATE clshade nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)

@@ -14,6 +14,7 @@
 #include "clshade/clshade.hpp"
 #include "clshade/demo.hpp"
 #include "cull_compare.hpp"
+#include "list_build.hpp"
 #include "machine.hpp"
 #include "report.hpp"
 #include "timing.hpp"
@@ -542,6 +543,9 @@ int run_culling(const Options& opt, const std::string& cmdline) {
   target_part["reached_lights_max"] = reach.max;
   target_part["reach_test_seconds"] = reach.seconds;
   target_part["cull_thresholds"] = Json::array({0.0});
+  h["list_build"] =
+      measure_list_build(context, *groups.front().scene, target_image.view(),
+                         static_cast<std::size_t>(opt.image_width), std::max(1, opt.repetitions));
   Json& table_part = h["table"] =
       part_json(table_image,
                 "lights without ranges at each count against the thresholds, and the "

@@ -611,6 +611,14 @@ void print_culling_table(std::ostream& os, const RunInfo& info,
          << " G s-l/s; culled T = " << threshold_text(c.threshold) << " is "
          << fmt("%.2fx", *c.shaded_only_speedup) << " that\n";
     }
+    if (std::string(part) == "target" && h.contains("list_build")) {
+      const Json& lb = h["list_build"];
+      os << "  light lists at T = 0, " << lb["tiles"].get<std::size_t>() << " tiles: host "
+         << fmt("%.1f", lb["host_ms_median"].get<double>()) << " ms ("
+         << lb["host_entries"].get<std::size_t>() << " entries), flat device kernel "
+         << fmt("%.1f", lb["device_ms_median"].get<double>()) << " ms ("
+         << lb["device_entries"].get<std::size_t>() << " entries)\n";
+    }
   }
   print_cull_legend(os);
   print_targets(os, info);
