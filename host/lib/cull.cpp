@@ -186,18 +186,21 @@ Box make_box(const double lo[3], const double hi[3], bool lit, const NormalCone&
   return b;
 }
 
-double box_distance(const Box& b, const double p[3]) {
+double box_distance2(const Box& b, const double p[3]) {
   double d2 = 0;
   for (int k = 0; k < 3; ++k) {
     const double e = std::max({b.lo[k] - p[k], 0.0, p[k] - b.hi[k]});
     d2 += e * e;
   }
-  return std::sqrt(d2);
+  return d2;
 }
 
-// True when the light's range misses the box: its contribution is exactly zero there.
+double box_distance(const Box& b, const double p[3]) { return std::sqrt(box_distance2(b, p)); }
+
+// True when the light's range misses the box: its contribution is exactly zero there. (Squares
+// in double: the comparison is exact up to one rounding of each, far below float positions.)
 bool out_of_range(const BoundLight& l, const Box& b) {
-  return l.range > 0.0 && box_distance(b, l.pos) >= l.range;
+  return l.range > 0.0 && box_distance2(b, l.pos) >= l.range * l.range;
 }
 
 // Upper bound of the light's contribution to any channel of any sample in the box.
