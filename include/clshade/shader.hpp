@@ -65,12 +65,12 @@ struct ShadeOptions {
   std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
 
   // Light culling (docs/CULLING.md). Negative (the default): every sample evaluates every
-  // light; NaN and infinities are InputErrors. T >= 0: samples are grouped into spatial tiles and each tile evaluates only its own
-  // list of lights. A light is left out of a tile when its `range` misses the tile (exact), and,
-  // for T > 0, when the summed upper bounds of the lights left out stay within T per colour
-  // channel, in output units. Every output channel then differs from the unculled result by at
-  // most T plus the precision mode's own bound. T = 0 leaves out only lights beyond their range;
-  // without ranges it is the unculled path, bit for bit.
+  // light; NaN and infinities are InputErrors. T >= 0: samples are grouped into spatial tiles and
+  // each tile evaluates only its own list of lights. A light is left out of a tile when its `range`
+  // misses the tile (exact), and, for T > 0, when the summed upper bounds of the lights left out
+  // stay within T per colour channel, in output units. Every output channel then differs from the
+  // unculled result by at most T plus the precision mode's own bound. T = 0 leaves out only lights
+  // beyond their range; without ranges it is the unculled path, bit for bit.
   double cull_threshold = -1.0;
   // Samples per tile: a power of two in [16, 4096]; 0 picks 256.
   unsigned cull_tile_size = 0;
@@ -95,11 +95,11 @@ struct ShadeStats {
 
   // Culling (ShadeOptions::cull_threshold >= 0); without it tiles is 0, cull_bound 0 and
   // mean_lights the scene's light count.
-  std::size_t tiles = 0;             // tiles the shaded samples were grouped into
-  double mean_lights = 0.0;          // lights evaluated per shaded sample, on average
-  double cull_bound = 0.0;           // largest summed upper bound of the lights a tile left out,
-                                     // per colour channel (<= cull_threshold)
-  double cull_seconds = 0.0;         // tiling and light-list construction (in total_seconds)
+  std::size_t tiles = 0;      // tiles the shaded samples were grouped into
+  double mean_lights = 0.0;   // lights evaluated per shaded sample, on average
+  double cull_bound = 0.0;    // largest summed upper bound of the lights a tile left out,
+                              // per colour channel (<= cull_threshold)
+  double cull_seconds = 0.0;  // tiling and light-list construction (in total_seconds)
 };
 
 class Shader {
