@@ -4,6 +4,7 @@
 #   cmake -DBENCH=<clshade-bench> -DOUTPUT=<file.json> -P cull_threshold_smoke_test.cmake
 # No timing is asserted: the machine is shared.
 cmake_minimum_required(VERSION 3.25)
+include(${CMAKE_CURRENT_LIST_DIR}/smoke_common.cmake)
 foreach(bad -1 nan inf 1e999 "" 0.5x)
   execute_process(COMMAND ${BENCH} --cull-threshold "${bad}" --samples 64 --no-peers
     OUTPUT_QUIET ERROR_QUIET RESULT_VARIABLE rc)
@@ -17,26 +18,8 @@ if(NOT rc EQUAL 2)
   message(FATAL_ERROR "--cull-threshold with --specialisation exited with ${rc}, expected 2")
 endif()
 
-execute_process(
-  COMMAND ${BENCH} --samples 4096 --repetitions 1 --warmup 0 --lights point=2,spot=1
-    --precision precise,fast --cull-threshold 0.0009765625 --no-peers --json
-  OUTPUT_FILE ${OUTPUT}
-  ERROR_VARIABLE stderr
-  RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "clshade-bench --cull-threshold exited with ${rc}:\n${stderr}")
-endif()
-file(READ ${OUTPUT} doc)
-
-function(require_type json name key)
-  string(JSON type ERROR_VARIABLE err TYPE "${json}" ${key})
-  if(err)
-    message(FATAL_ERROR "${name}: missing key ${key}")
-  endif()
-  if(NOT type IN_LIST ARGN)
-    message(FATAL_ERROR "${name}: ${key} is ${type}, expected ${ARGN}")
-  endif()
-endfunction()
+run_bench_json(--samples 4096 --repetitions 1 --warmup 0 --lights point=2,spot=1
+  --precision precise,fast --cull-threshold 0.0009765625 --no-peers --json)
 
 require_type("${doc}" document cull_threshold NUMBER)
 string(JSON count LENGTH "${doc}" results)

@@ -3,34 +3,9 @@
 #   cmake -DBENCH=<clshade-bench> -DOUTPUT=<file.json> -P culling_smoke_test.cmake
 # No timing is asserted: the machine is shared.
 cmake_minimum_required(VERSION 3.25)
-execute_process(
-  COMMAND ${BENCH} --culling --image 96x64 --table-image 48x32 --target-lights 256
-    --light-counts 64,128 --repetitions 1 --json
-  OUTPUT_FILE ${OUTPUT}
-  ERROR_VARIABLE stderr
-  RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "clshade-bench --culling exited with ${rc}:\n${stderr}")
-endif()
-file(READ ${OUTPUT} doc)
-
-function(require_key json)
-  string(JSON value ERROR_VARIABLE err GET "${json}" ${ARGN})
-  if(err)
-    message(FATAL_ERROR "missing key ${ARGN}: ${err}")
-  endif()
-endfunction()
-
-# Fails unless `key` of `json` (named `name` in messages) has one of the JSON types that follow.
-function(require_type json name key)
-  string(JSON type ERROR_VARIABLE err TYPE "${json}" ${key})
-  if(err)
-    message(FATAL_ERROR "${name}: missing key ${key}")
-  endif()
-  if(NOT type IN_LIST ARGN)
-    message(FATAL_ERROR "${name}: ${key} is ${type}, expected ${ARGN}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/smoke_common.cmake)
+run_bench_json(--culling --image 96x64 --table-image 48x32 --target-lights 256
+  --light-counts 64,128 --repetitions 1 --json)
 
 foreach(key device driver cpu_model command_line repetitions modes rates errors target table
     targets results load_average_start load_average_end)

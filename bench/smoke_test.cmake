@@ -1,22 +1,9 @@
 # Script mode: runs clshade-bench small with --json and checks the document's shape.
 #   cmake -DBENCH=<clshade-bench> -DOUTPUT=<file.json> -P smoke_test.cmake
 cmake_minimum_required(VERSION 3.25)
-execute_process(
-  COMMAND ${BENCH} --samples 4096 --repetitions 1 --warmup 0 --lights point=2,spot=1,directional=1 --json
-  OUTPUT_FILE ${OUTPUT}
-  ERROR_VARIABLE stderr
-  RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "clshade-bench exited with ${rc}:\n${stderr}")
-endif()
-file(READ ${OUTPUT} doc)
-
-function(require_key json)
-  string(JSON value ERROR_VARIABLE err GET "${json}" ${ARGN})
-  if(err)
-    message(FATAL_ERROR "missing key ${ARGN}: ${err}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/smoke_common.cmake)
+run_bench_json(--samples 4096 --repetitions 1 --warmup 0
+  --lights point=2,spot=1,directional=1 --json)
 
 foreach(key device driver cpu_model command_line samples lights light_mix shininess repetitions
     flops_per_sample_light flops_per_sample results)

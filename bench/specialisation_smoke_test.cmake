@@ -3,37 +3,15 @@
 #   cmake -DBENCH=<clshade-bench> -DOUTPUT=<file.json> -DUSER_CACHE=<dir> -P specialisation_smoke_test.cmake
 # No timing is asserted: the machine is shared.
 cmake_minimum_required(VERSION 3.25)
+include(${CMAKE_CURRENT_LIST_DIR}/smoke_common.cmake)
 file(REMOVE_RECURSE ${USER_CACHE})
 file(MAKE_DIRECTORY ${USER_CACHE})
 set(ENV{CLSHADE_CACHE_DIR} ${USER_CACHE})
-execute_process(
-  COMMAND ${BENCH} --specialisation --samples 65536 --repetitions 1 --json
-  OUTPUT_FILE ${OUTPUT}
-  ERROR_VARIABLE stderr
-  RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0)
-  message(FATAL_ERROR "clshade-bench --specialisation exited with ${rc}:\n${stderr}")
-endif()
+run_bench_json(--specialisation --samples 65536 --repetitions 1 --json)
 file(GLOB left_behind ${USER_CACHE}/*)
 if(left_behind)
   message(FATAL_ERROR "the run wrote to CLSHADE_CACHE_DIR: ${left_behind}")
 endif()
-file(READ ${OUTPUT} doc)
-
-function(require_key json)
-  string(JSON value ERROR_VARIABLE err GET "${json}" ${ARGN})
-  if(err)
-    message(FATAL_ERROR "missing key ${ARGN}: ${err}")
-  endif()
-endfunction()
-
-# Fails unless `key` of `row` (named `name` in messages) has one of the JSON types that follow.
-function(require_type row name key)
-  string(JSON type TYPE "${row}" ${key})
-  if(NOT type IN_LIST ARGN)
-    message(FATAL_ERROR "${name}: ${key} is ${type}, expected ${ARGN}")
-  endif()
-endfunction()
 
 foreach(key device driver cpu_model command_line samples repetitions families targets results
     load_average_start load_average_end)
