@@ -249,12 +249,7 @@ int run(const Options& opt, const std::string& cmdline) {
   h["flops_per_sample"] = fps;
   h["flop_formula"] = flop_formula_text();
   h["byte_formula"] = byte_formula_text();
-  h["roofline"] = {{"fp32_gflops_per_s", roof.fp32_flops_per_s * 1e-9},
-                   {"fp64_gflops_per_s", roof.fp64_flops_per_s * 1e-9},
-                   {"stream_gbytes_per_s", roof.stream_bytes_per_s * 1e-9},
-                   {"bound",
-                    "min(peak FMA rate / flops, streaming bandwidth / bytes); "
-                    "rates from median runs"}};
+  h["roofline"] = roofline_json(roof);
   h["reference_seconds"] = reference_seconds;
   h["reference_threads"] = ref_threads;
   h["openmp_threads"] = openmp_threads();

@@ -201,4 +201,12 @@ void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_
   if (bound > 0.0) r.percent_of_roofline = 100.0 * *r.sample_lights_per_s / bound;
 }
 
+nlohmann::ordered_json roofline_json(const Roofline& roof) {
+  return {
+      {"fp32_gflops_per_s", roof.fp32_flops_per_s * 1e-9},
+      {"fp64_gflops_per_s", roof.fp64_flops_per_s * 1e-9},
+      {"stream_gbytes_per_s", roof.stream_bytes_per_s * 1e-9},
+      {"bound", "min(peak FMA rate / flops, streaming bandwidth / bytes); rates from median runs"}};
+}
+
 }  // namespace clshade::bench

@@ -28,6 +28,8 @@ struct Roofline {
 std::vector<std::unique_ptr<Measurement>> make_roofline_measurements(Context& context);
 // The ceilings from the finished roofline rows (kind "roofline").
 Roofline roofline_from(const std::vector<Result>& rows);
+// The roofline as the JSON header states it (rates in G/s, and the bound's formula).
+nlohmann::ordered_json roofline_json(const Roofline& roof);
 
 // Fills the rates and the roofline percentage from the median kernel time.
 void derive_rates(Result& r, std::size_t samples, unsigned lights, double flops_per_sample,

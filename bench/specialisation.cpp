@@ -638,12 +638,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   h["cache_dir"] = "clshade " + caches.clshade_dir() + ", PoCL " + caches.pocl_dir();
   h["flop_formula"] = flop_formula_text();
   h["byte_formula"] = byte_formula_text();
-  h["roofline"] = {{"fp32_gflops_per_s", roof.fp32_flops_per_s * 1e-9},
-                   {"fp64_gflops_per_s", roof.fp64_flops_per_s * 1e-9},
-                   {"stream_gbytes_per_s", roof.stream_bytes_per_s * 1e-9},
-                   {"bound",
-                    "min(peak FMA rate / flops, streaming bandwidth / bytes); "
-                    "rates from median runs"}};
+  h["roofline"] = roofline_json(roof);
   h["reference_seconds"] = reference_seconds;
   h["reference_threads"] = ref_threads;
   info.targets = evaluate_targets(rows, opt.modes);
