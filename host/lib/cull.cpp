@@ -69,15 +69,6 @@ inline void load(const Vec3Input& v, std::size_t i, float out[3]) {
   }
 }
 
-bool shaded(const Samples& s, std::size_t i) {
-  if (s.masked_out(i)) return false;
-  float p[3], n[3];
-  load(s.positions, i, p);
-  load(s.normals, i, n);
-  return std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]) && std::isfinite(n[0]) &&
-         std::isfinite(n[1]) && std::isfinite(n[2]);
-}
-
 // ---------------------------------------------------------------------------------------------
 // Bounds
 
@@ -161,6 +152,14 @@ BoundLight prepare(const Light& l, const MaterialMax& m) {
   b.range = b.directional ? 0.0 : static_cast<double>(l.range);
   return b;
 }
+
+// The normals of a box of samples: a unit axis and the cosine and sine of the half-angle of a
+// cone around it that holds them all (valid false: none was found).
+struct NormalCone {
+  bool valid = false;
+  double axis[3] = {0, 0, 1};
+  double cos_half = -1.0, sin_half = 0.0;
+};
 
 // A box of samples, prepared for bounding.
 struct Box {
@@ -395,7 +394,7 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   if (image_width == 0) {
     key.reserve(n);
     for (std::size_t i = 0; i < n; ++i) {
-      if (!shaded(samples, i)) continue;
+      if (samples.masked_out(i)) continue;
       key.push_back(morton(i));
       order.push_back(static_cast<std::uint32_t>(i));
     }
@@ -421,7 +420,7 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
         for (std::size_t y = ry; y < std::min(ry + side, height); ++y) {
           for (std::size_t x = rx; x < std::min(rx + side, image_width); ++x) {
             const std::size_t i = y * image_width + x;
-            if (!shaded(samples, i)) continue;
+            if (samples.masked_out(i)) continue;
             region_key.push_back(morton(i));
             region_order.push_back(static_cast<std::uint32_t>(i));
           }
@@ -433,11 +432,6 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   });
   for (const auto& r : row_order) order.insert(order.end(), r.begin(), r.end());
   return order;
-}
-
-double light_bound(const Scene& scene, const Light& light, const double lo[3], const double hi[3],
-                   bool lit, const NormalCone& cone) {
-  return bound(prepare(light, material_max(scene)), make_box(lo, hi, lit, cone), true);
 }
 
 TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,

@@ -12,10 +12,11 @@
 
 namespace clshade {
 
-// The shaded samples (not masked out, finite) in tile order: consecutive runs of `tile_size`
-// form the tiles. Morton order of the positions quantised over their bounding box lo..hi; with
-// image_width > 0, first by screen region of the row-major image (16 tiles' pixels each, row by
-// row), then in Morton order within a region.
+// The shaded samples (not masked out) in tile order: consecutive runs of `tile_size`
+// form the tiles. Every sample not masked out must be finite (Shader::shade has already rejected
+// non-finite samples or masked them out). Morton order of the positions quantised over their
+// bounding box lo..hi; with image_width > 0, first by screen region of the row-major image (16
+// tiles' pixels each, row by row), then in Morton order within a region.
 std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_width,
                                       unsigned tile_size, const double lo[3], const double hi[3]);
 
@@ -43,17 +44,5 @@ struct TiledSamples {
 TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
                            const TiledSamples& samples, unsigned tile_size, double threshold,
                            bool normal_cone);
-
-// One light's largest possible contribution to any output channel of any sample in the box
-// lo..hi, for any of the scene's materials (exposed for tests). `lit` false: no sample of the
-// box has a non-zero normal. With a normal cone (axis unit length, cos/sin of its half-angle)
-// lights behind every normal lose their diffuse and specular terms.
-struct NormalCone {
-  bool valid = false;
-  double axis[3] = {0, 0, 1};
-  double cos_half = -1.0, sin_half = 0.0;
-};
-double light_bound(const Scene& scene, const Light& light, const double lo[3], const double hi[3],
-                   bool lit, const NormalCone& cone);
 
 }  // namespace clshade
