@@ -88,14 +88,7 @@ Shaded shade(const Scene& scene, const SampleBuffer& samples, const ShadeOptions
   return r;
 }
 
-// The largest shininess or spot exponent (of spots with a cone): the p of the mode bounds.
-double largest_exponent(const Scene& scene) {
-  double p = 0;
-  for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
-  for (const auto& l : scene.lights())
-    if (l.type == LightType::Spot && l.cutoff != 180.0f) p = std::max<double>(p, l.exponent);
-  return p;
-}
+using test::largest_exponent;
 
 // The documented bound of each precision mode (docs/NUMERICS.md, "Precision modes and their
 // bounds"; tests/shader_test.cpp and tests/extremes_test.cpp hold the unculled kernels to it), for

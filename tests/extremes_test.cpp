@@ -173,14 +173,7 @@ SampleBuffer buffer(const std::vector<Sample>& cases, bool half) {
   return b;
 }
 
-// The largest shininess or spot exponent: the p of the precise bound.
-double largest_exponent(const Scene& scene) {
-  double p = 0;
-  for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
-  for (const auto& l : scene.lights())
-    if (l.type == LightType::Spot && l.cutoff != 180.0f) p = std::max<double>(p, l.exponent);
-  return p;
-}
+using test::largest_exponent;
 
 class ExtremesBase : public testing::TestWithParam<Mode> {
  public:

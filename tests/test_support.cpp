@@ -133,6 +133,14 @@ std::vector<double> term_magnitude(const Scene& scene, const SampleBuffer& s) {
   return out;
 }
 
+double largest_exponent(const Scene& scene) {
+  double p = 0;
+  for (const auto& m : scene.materials()) p = std::max<double>(p, m.shininess);
+  for (const auto& l : scene.lights())
+    if (l.type == LightType::Spot && l.cutoff != 180.0f) p = std::max<double>(p, l.exponent);
+  return p;
+}
+
 double discontinuity_margin(const Scene& scene, const SampleBuffer& s, std::size_t i) {
   if (!s.mask.empty() && s.mask[i] == 0) return 1e300;
   const glm::dvec3 v(s.px[i], s.py[i], s.pz[i]);

@@ -39,6 +39,10 @@ std::vector<double> term_magnitude(const Scene& scene, const SampleBuffer& sampl
 // double evaluations may fall on different sides when it is below ~1e-5.
 double discontinuity_margin(const Scene& scene, const SampleBuffer& samples, std::size_t i);
 
+// The largest shininess or exponent of a spot with a cone: the p of the precision modes' bounds
+// (docs/NUMERICS.md).
+double largest_exponent(const Scene& scene);
+
 // A unique empty directory under the system temp dir, removed by the destructor.
 class TempDir {
  public:
