@@ -1,5 +1,4 @@
 find_package(GTest REQUIRED)
-include(GoogleTest)
 
 # One executable for the library tests: every tests/*_test.cpp file, named after what it tests.
 # CLSHADE_TEST_GLOB narrows the set while working on one area (e.g. -DCLSHADE_TEST_GLOB=scene*).
@@ -18,8 +17,27 @@ target_compile_definitions(clshade_tests PRIVATE
   CLSHADE_CMAKE_COMMAND="${CMAKE_COMMAND}"
   CLSHADE_BINARY_DIR="${CMAKE_BINARY_DIR}")
 add_dependencies(clshade_tests clshade-cli)
-# Test names are discovered at build time; PoCL compiles kernels on first use, so allow time.
-gtest_discover_tests(clshade_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# ctest entries: one process per test suite, or per parameter value of a large parameterised
+# suite (tests/cmake/discover_suites.cmake), listed after each build. Each process opens OpenCL
+# once (test::context()); the caches live in the build tree, never in the user's home.
+set(CLSHADE_TEST_CACHE_ROOT ${CMAKE_CURRENT_BINARY_DIR}/cache)
+set(CLSHADE_TEST_LIST ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_list.cmake)
+add_custom_command(OUTPUT ${CLSHADE_TEST_LIST}
+  COMMAND ${CMAKE_COMMAND} -DTEST_EXECUTABLE=$<TARGET_FILE:clshade_tests>
+    -DOUTPUT=${CLSHADE_TEST_LIST} -DCACHE_ROOT=${CLSHADE_TEST_CACHE_ROOT}
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/discover_suites.cmake
+  DEPENDS clshade_tests ${CMAKE_CURRENT_SOURCE_DIR}/cmake/discover_suites.cmake
+  COMMENT "Listing the test suites of clshade_tests"
+  VERBATIM)
+add_custom_target(clshade_tests_list ALL DEPENDS ${CLSHADE_TEST_LIST})
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_include.cmake
+  "if(EXISTS [==[${CLSHADE_TEST_LIST}]==])\n"
+  "  include([==[${CLSHADE_TEST_LIST}]==])\n"
+  "else()\n"
+  "  add_test(clshade_tests_NOT_BUILT clshade_tests_NOT_BUILT)\n"
+  "endif()\n")
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
+  ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_include.cmake)
 
 # tests/consumer as an outside project: against the installed package, and via add_subdirectory.
 add_test(NAME install_consumer
@@ -33,4 +51,5 @@ add_test(NAME subdirectory_consumer
     -DSCRATCH_DIR=${CMAKE_CURRENT_BINARY_DIR}/subdirectory_consumer
     "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}" -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
-set_tests_properties(install_consumer subdirectory_consumer PROPERTIES TIMEOUT 600)
+set_tests_properties(install_consumer subdirectory_consumer PROPERTIES TIMEOUT 600
+  ENVIRONMENT "CLSHADE_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/clshade;POCL_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/pocl")

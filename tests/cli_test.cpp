@@ -106,8 +106,7 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   ASSERT_EQ(img.names[0], "R");
   // The same shading through the API (same device, same precision, and the tool's automatic
   // origin) gives the same numbers.
-  Context ctx;
-  Shader shader(ctx);
+  Shader shader(test::context());
   const std::size_t n = in.g.samples.size();
   std::vector<float> rgb(3 * n);
   Outputs o;

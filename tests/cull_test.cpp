@@ -29,10 +29,7 @@ namespace {
 
 using test::SceneRecipe;
 
-Context& context() {
-  static Context ctx;
-  return ctx;
-}
+Context& context() { return test::context(); }
 
 // One shader for the file: it holds nothing but its context, whose program cache every test then
 // shares, so each kernel is built once.

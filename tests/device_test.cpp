@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <string>
 
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
@@ -48,16 +49,52 @@ TEST(Device, DefaultPrefersAGpuThenACpu) {
   }
 }
 
+// Sets CLSHADE_DEVICE for one test and restores it: the tests of a suite share a process.
+class ScopedDeviceVariable {
+ public:
+  explicit ScopedDeviceVariable(const std::string& value) {
+    if (const char* old = std::getenv("CLSHADE_DEVICE")) old_ = old;
+    setenv("CLSHADE_DEVICE", value.c_str(), 1);
+  }
+  ~ScopedDeviceVariable() {
+    if (old_.empty())
+      unsetenv("CLSHADE_DEVICE");
+    else
+      setenv("CLSHADE_DEVICE", old_.c_str(), 1);
+  }
+
+ private:
+  std::string old_;
+};
+
 TEST(Device, EnvironmentVariableSelectsWhenNoSelectorIsGiven) {
-  auto devices = list_devices();
-  const DeviceInfo& last = devices.back();
-  const std::string index =
-      std::to_string(last.platform_index) + ":" + std::to_string(last.device_index);
-  setenv("CLSHADE_DEVICE", index.c_str(), 1);
-  DeviceInfo chosen = select_device("");
-  unsetenv("CLSHADE_DEVICE");
-  EXPECT_EQ(chosen.platform_index, last.platform_index);
-  EXPECT_EQ(chosen.device_index, last.device_index);
+  // A selector that matches nothing proves the variable is read, whatever devices the machine
+  // has: without it, select_device("") would return the default device.
+  {
+    ScopedDeviceVariable env("no-such-device-from-the-environment");
+    try {
+      select_device("");
+      FAIL() << "CLSHADE_DEVICE was not consulted";
+    } catch (const DeviceError& e) {
+      EXPECT_NE(std::string(e.what()).find("no-such-device-from-the-environment"),
+                std::string::npos)
+          << e.what();
+    }
+    // An explicit selector wins over the variable.
+    const DeviceInfo first = list_devices().front();
+    EXPECT_EQ(select_device(std::to_string(first.platform_index) + ":" +
+                            std::to_string(first.device_index))
+                  .device_name,
+              first.device_name);
+  }
+  // Every device can be chosen through the variable, by its index.
+  for (const DeviceInfo& d : list_devices()) {
+    ScopedDeviceVariable env(std::to_string(d.platform_index) + ":" +
+                             std::to_string(d.device_index));
+    const DeviceInfo chosen = select_device("");
+    EXPECT_EQ(chosen.platform_index, d.platform_index);
+    EXPECT_EQ(chosen.device_index, d.device_index);
+  }
 }
 
 TEST(Device, UnknownSelectorThrowsAndListsTheDevices) {

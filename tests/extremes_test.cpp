@@ -22,10 +22,7 @@
 namespace clshade {
 namespace {
 
-Context& context() {
-  static Context ctx;
-  return ctx;
-}
+Context& context() { return test::context(); }
 
 constexpr float kFltMax = std::numeric_limits<float>::max();
 constexpr float kFltMin = std::numeric_limits<float>::min();

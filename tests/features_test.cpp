@@ -135,8 +135,7 @@ TEST(Features, LightsWithARangeFormTheirOwnGroups) {
 // or a table. Specialised and generic each stay within the precise bound of the double
 // reference, so they agree within twice that bound.
 TEST(Features, SpecialisedAndGenericKernelsAgreeOnEveryFeatureCombination) {
-  Context ctx;
-  Shader shader(ctx);
+  Shader shader(test::context());
   std::mt19937 rng(52);
   const Vec3 forms[] = {{1, 0, 0}, {2, 0, 0}, {0.5f, 0.3f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}};
   for (int combo = 0; combo < 20; ++combo) {

@@ -11,10 +11,7 @@
 namespace clshade {
 namespace {
 
-Context& context() {
-  static Context ctx;
-  return ctx;
-}
+Context& context() { return test::context(); }
 
 struct Mode {
   Precision precision;

@@ -31,12 +31,23 @@ TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
   cl_command_queue user_queue = clCreateCommandQueue(user_ctx, device, 0, &err);
   ASSERT_EQ(err, CL_SUCCESS);
 
+  // The references the user holds now (the queue holds one of its own on some drivers).
+  cl_uint user_refs = 0;
+  ASSERT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(user_refs), &user_refs,
+                             nullptr),
+            CL_SUCCESS);
+
   std::mt19937 rng(41);
   Scene scene = test::random_scene(rng, {1, 2, 2, SpecularModel::Phong, false, 3});
   SampleBuffer s = test::random_samples(rng, 333, 3);
   const std::size_t n = s.size();
   {
     Context ctx = adopt_opencl(user_ctx, device, user_queue);
+    cl_uint adopted_refs = 0;
+    ASSERT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(adopted_refs),
+                               &adopted_refs, nullptr),
+              CL_SUCCESS);
+    EXPECT_GT(adopted_refs, user_refs) << "adopt_opencl must retain the context it wraps";
     EXPECT_EQ(opencl_context(ctx), user_ctx);
     EXPECT_EQ(opencl_queue(ctx), user_queue);
     Shader shader(ctx);
@@ -70,11 +81,12 @@ TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
     for (cl_mem m : {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
       clReleaseMemObject(m);
   }
-  // The Context retained and released its own references; the user's are still valid.
+  // Every reference the Context and its programs, kernels and buffers took is given back, and
+  // none of the user's: exactly the count from before the adoption.
   cl_uint refs = 0;
   EXPECT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(refs), &refs, nullptr),
             CL_SUCCESS);
-  EXPECT_GE(refs, 1u);
+  EXPECT_EQ(refs, user_refs);
   clReleaseCommandQueue(user_queue);
   clReleaseContext(user_ctx);
 }

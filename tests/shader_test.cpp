@@ -18,10 +18,7 @@ namespace {
 
 using test::SceneRecipe;
 
-Context& context() {
-  static Context ctx;
-  return ctx;
-}
+Context& context() { return test::context(); }
 
 struct Case {
   Precision precision;

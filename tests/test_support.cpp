@@ -10,8 +10,33 @@
 #include <cstdio>
 #include <filesystem>
 #include <glm/glm.hpp>
+#include <memory>
 
 namespace clshade::test {
+
+namespace {
+
+std::unique_ptr<Context>& shared_context() {
+  static std::unique_ptr<Context> context;
+  return context;
+}
+
+// Closes the shared context after the last test, while OpenCL is still fully alive (static
+// destructors at exit run after the driver may have started tearing itself down).
+class SharedContextEnvironment : public testing::Environment {
+ public:
+  void TearDown() override { shared_context().reset(); }
+};
+[[maybe_unused]] testing::Environment* const kSharedContextEnvironment =
+    testing::AddGlobalTestEnvironment(new SharedContextEnvironment);
+
+}  // namespace
+
+Context& context() {
+  std::unique_ptr<Context>& c = shared_context();
+  if (!c) c = std::make_unique<Context>();
+  return *c;
+}
 
 namespace {
 float uniform(std::mt19937& rng, float lo, float hi) {

@@ -11,6 +11,11 @@
 
 namespace clshade::test {
 
+// The process's OpenCL context on the default device, opened at the first call and closed by
+// a GoogleTest environment before the process exits. Tests share it, as an application would,
+// instead of paying OpenCL's start-up and the program loads once per test.
+Context& context();
+
 struct SceneRecipe {
   int directional = 1;
   int point = 2;
