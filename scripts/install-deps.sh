@@ -2,7 +2,10 @@
 # Installs the Debian 12 packages clshade needs to build, test and plot, and to run the sanitizer
 # suite and the fuzzers (clang, its sanitizer and libFuzzer runtimes, llvm-symbolizer for
 # readable reports), skipping those already installed. Prints nothing and needs no root when
-# every package is present.
+# every package is present. libhalide14-0-dev is the bench's Halide peer (it pulls in
+# llvm-14-dev, whose CMake package Halide's loads); python3-venv is for scripts/venv.sh, which
+# installs the Dr.Jit peer's Python packages (Dr.Jit's LLVM backend needs LLVM 15 or newer and
+# finds PoCL's libllvm15).
 set -euo pipefail
 
 packages=(
@@ -12,6 +15,7 @@ packages=(
   libgtest-dev googletest
   python3 python3-matplotlib
   clang libclang-rt-14-dev llvm-14
+  libhalide14-0-dev python3-venv
 )
 
 die() { echo "install-deps.sh: $*" >&2; exit 1; }
