@@ -5,6 +5,8 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The bench's own kernels, embedded like the library's (array clshade::embedded::bench_kernels).
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl
   tile_lists.cl)
+# The Dr.Jit peer's script, which the bench writes out for the Python it runs.
+clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp peers/drjit_peer.py)
 
 add_executable(clshade-bench
   main.cpp
@@ -26,8 +28,10 @@ add_executable(clshade-bench
   peers/scalar.cpp
   peers/openmp.cpp
   peers/naive_kernel.cpp
+  peers/drjit_runner.cpp
   peers/run.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp)
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp)
 # host/lib: the list-build comparison times the library's own light-list builder.
 target_include_directories(clshade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_SOURCE_DIR}/host/lib ${CMAKE_SOURCE_DIR}/kernels)
@@ -43,15 +47,56 @@ set_source_files_properties(peers/openmp.cpp PROPERTIES COMPILE_OPTIONS
   "-O3;-march=native;-mprefer-vector-width=512;-ffast-math")
 install(TARGETS clshade-bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
+# The Halide peer, where Halide is installed (Debian: libhalide14-0-dev). Without it the bench
+# still builds and its Halide rows say that it was not built. Only the library component is
+# asked for: by default the package also looks for libpng and libjpeg, which the JIT peer does
+# not use. Debian's package loads LLVM's CMake package, whose FFI and terminfo probes compile C,
+# so C is enabled first where a C compiler exists.
+include(CheckLanguage)
+check_language(C)
+if(CMAKE_C_COMPILER)
+  enable_language(C)
+  find_package(Halide QUIET COMPONENTS Halide shared)
+endif()
+if(Halide_FOUND)
+  message(STATUS "clshade-bench: Halide ${Halide_VERSION} peer (${Halide_DIR})")
+  # A module that the bench loads with a symbol scope of its own (see peers/halide_loader.cpp):
+  # Halide's LLVM must not meet PoCL's.
+  add_library(clshade-bench-halide MODULE peers/halide_peer.cpp)
+  # clshade's headers only (peers.hpp): the module calls nothing in the library.
+  target_include_directories(clshade-bench-halide PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    $<TARGET_PROPERTY:clshade,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(clshade-bench-halide PRIVATE Halide::Halide)
+  target_compile_options(clshade-bench-halide PRIVATE -Wall -Wextra)
+  set_target_properties(clshade-bench-halide PROPERTIES PREFIX "")
+  add_dependencies(clshade-bench clshade-bench-halide)
+  file(RELATIVE_PATH halide_module_from_bin ${CMAKE_INSTALL_FULL_BINDIR}
+    ${CMAKE_INSTALL_FULL_LIBDIR}/clshade/clshade-bench-halide.so)
+  target_sources(clshade-bench PRIVATE peers/halide_loader.cpp)
+  target_compile_definitions(clshade-bench PRIVATE CLSHADE_BENCH_HAVE_HALIDE
+    CLSHADE_BENCH_HALIDE_MODULE="clshade-bench-halide.so"
+    CLSHADE_BENCH_HALIDE_MODULE_FROM_BIN="${halide_module_from_bin}")
+  target_link_libraries(clshade-bench PRIVATE ${CMAKE_DL_LIBS})
+  install(TARGETS clshade-bench-halide LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/clshade)
+else()
+  message(STATUS "clshade-bench: Halide not found; its peer rows will be skipped")
+endif()
+
 # Smoke tests: a tiny run of each mode must print a JSON document with the contract's keys and
 # finite errors. No timing is asserted: the machine is shared.
 if(CLSHADE_BUILD_TESTS)
   # The top level enables testing only after add_subdirectory(bench); without this the test
   # below would be dropped.
   enable_testing()
+  if(Halide_FOUND)
+    set(halide_built ON)
+  else()
+    set(halide_built OFF)
+  endif()
   add_test(NAME clshade_bench_smoke
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>
-      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke.json -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.cmake)
+      -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/smoke.json -DHALIDE=${halide_built}
+      -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/smoke_test.cmake)
   set_tests_properties(clshade_bench_smoke PROPERTIES TIMEOUT 600)
   add_test(NAME clshade_bench_specialisation_smoke
     COMMAND ${CMAKE_COMMAND} -DBENCH=$<TARGET_FILE:clshade-bench>

@@ -106,9 +106,9 @@ int run(const Options& opt, const std::string& cmdline) {
   const double fps = flops_per_sample(opt.specular_model);
   const double fpsl = flops_per_sample_light(opt.lights, opt.specular_model);
 
-  // Steps: the reference, then per measurement its preparation and its runs.
-  const std::size_t measurements =
-      2 * opt.modes.size() + (opt.peers ? 4 : 0) + (dev.has_fp64 ? 3 : 2);
+  // Steps: the reference, then per measurement its preparation and its runs (the peers' are
+  // added once they are made).
+  const std::size_t measurements = 2 * opt.modes.size() + (dev.has_fp64 ? 3 : 2);
   const int rounds = opt.warmup + opt.repetitions;
   Progress progress(1 + measurements * (1 + static_cast<std::size_t>(rounds)), true);
 
@@ -164,7 +164,11 @@ int run(const Options& opt, const std::string& cmdline) {
     add(make_clshade_measurement(context, w, mode, other), "clshade", mode.name);
   }
   if (opt.peers) {
-    for (auto& m : make_peer_measurements(context, w)) add(std::move(m), "peer", "");
+    PeerOptions peer_options;
+    peer_options.python = opt.python;
+    auto peers = make_peer_measurements(context, w, peer_options);
+    progress.add_steps(peers.size() * (1 + static_cast<std::size_t>(rounds)));
+    for (auto& m : peers) add(std::move(m), "peer", "");
   }
   for (auto& m : make_roofline_measurements(context)) add(std::move(m), "roofline", "");
 

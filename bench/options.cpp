@@ -88,7 +88,7 @@ Options parse_options(const std::vector<std::string>& args) {
   const std::vector<std::string> valued = {
       "samples", "lights",      "shininess",     "specular-model", "precision",
       "device",  "repetitions", "warmup",        "cull-threshold", "cull-tile-size",
-      "image",   "table-image", "target-lights", "light-counts"};
+      "image",   "table-image", "target-lights", "light-counts",   "python"};
   std::map<std::string, std::string> values;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -227,6 +227,10 @@ Options parse_options(const std::vector<std::string>& args) {
   if (values.count("light-counts"))
     o.light_counts = parse_counts("light-counts", values["light-counts"]);
   if (values.count("device")) o.device = values["device"];
+  if (values.count("python")) {
+    if (values["python"].empty()) throw UsageError("--python needs a path");
+    o.python = values["python"];
+  }
   if (values.count("repetitions"))
     o.repetitions = static_cast<int>(parse_integer("repetitions", values["repetitions"], 1, 1000));
   if (values.count("warmup"))
@@ -239,8 +243,8 @@ std::string usage_text() {
   os << "usage: clshade-bench [options]\n"
         "\n"
         "Measures clshade's shading kernels in every precision mode against peers (the double\n"
-        "reference, a scalar float loop, an OpenMP loop, a naive OpenCL kernel) and against the\n"
-        "device's roofline, on one seeded scene and sample set.\n"
+        "reference, a scalar float loop, an OpenMP loop, a naive OpenCL kernel, Halide and\n"
+        "Dr.Jit) and against the device's roofline, on one seeded scene and sample set.\n"
         "\n"
         "options:\n"
         "  --samples N            samples in the unit cube (default 4194304)\n"
@@ -256,6 +260,10 @@ std::string usage_text() {
         "  --json                 print one JSON document on stdout instead of the table\n"
         "  --csv                  print the results as CSV on stdout instead of the table\n"
         "  --no-peers             skip the peers (the roofline is still measured)\n"
+        "  --python PATH          the Python that runs the Dr.Jit peer (default python3 on\n"
+        "                         PATH); it must import drjit and numpy, else the Dr.Jit\n"
+        "                         rows are skipped: scripts/venv.sh makes such a Python,\n"
+        "                         build/venv/bin/python\n"
         "  --specialisation       instead: scene-specialised against generic kernels on four\n"
         "                         scene families, with cold build, disk-cache and memory-cache\n"
         "                         times and break-even frames (default 1048576 samples and\n"
@@ -288,7 +296,10 @@ std::string usage_text() {
         "(at least 65536) and their times are scaled to the full count; every clshade mode's\n"
         "errors are measured on the full set. Every build happens first; then the warm-up\n"
         "and timed rounds go round-robin over all rows (the roofline included), so load\n"
-        "drift on a shared machine affects every row alike.\n"
+        "drift on a shared machine affects every row alike. The Halide and Dr.Jit peers run\n"
+        "on every sample; Dr.Jit runs as one Python process per round. A Halide row is\n"
+        "skipped where CMake found no Halide, a Dr.Jit row where --python lacks drjit, and\n"
+        "the squaring rows for a non-integer shininess.\n"
         "\n"
         "columns:\n"
         "  G s-l/s     10^9 sample-lights per second: samples x lights / median kernel time\n"

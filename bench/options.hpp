@@ -32,6 +32,7 @@ struct Options {
   SpecularModel specular_model = SpecularModel::Phong;
   std::vector<Mode> modes;  // every mode unless --precision narrows it
   std::string device;
+  std::string python = "python3";  // --python: the interpreter of the Dr.Jit peer
   int repetitions = 5;
   int warmup = 1;
   bool json = false;
