@@ -22,10 +22,12 @@ include(cmake/clshadeDependencies.cmake)
 # library needs no files at run time. Order matters: later files use earlier ones.
 set(CLSHADE_KERNEL_SOURCES
   kernels/layout.h
+  kernels/lanes.h
+  kernels/estimates.cl
   kernels/math_precise.cl
   kernels/math_fast.cl
   kernels/half.cl
-  kernels/shade_body.cl
+  kernels/model.cl
   kernels/shade.cl)
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_kernels.hpp ${CLSHADE_KERNEL_SOURCES})
 
@@ -41,8 +43,16 @@ add_library(clshade
   host/lib/program_cache.cpp
   host/lib/disk_cache.cpp
   host/lib/cull.cpp
-  host/lib/features.cpp
+  host/lib/light_model.cpp
+  host/lib/plan.cpp
+  host/lib/pack.cpp
+  host/lib/validate.cpp
+  host/lib/stage.cpp
+  host/lib/dispatch.cpp
+  host/lib/shade_path.cpp
+  host/lib/cull_path.cpp
   host/lib/shader.cpp
+  host/lib/enums.cpp
   host/lib/reference.cpp
   host/lib/gbuffer_exr.cpp
   host/lib/image_io.cpp

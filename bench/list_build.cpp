@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "cull.hpp"
-#include "features.hpp"
+#include "light_model.hpp"
 #include "opencl_util.hpp"
 #include "timing.hpp"
 
@@ -45,9 +45,9 @@ nlohmann::ordered_json measure_list_build(Context& context, const Scene& scene,
   const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
                            {planes[3].data(), planes[4].data(), planes[5].data()},
                            m};
-  const SceneFeatures features = scene_features(scene, true);
+  const LightModel model = derive_lights(scene);
   const std::size_t tiles = (m + kTile - 1) / kTile;
-  const std::size_t light_count = features.light_order.size();
+  const std::size_t light_count = model.lights.size();
 
   ClHandles cl = cl_handles(context);
   cl::Program program =
@@ -55,7 +55,7 @@ nlohmann::ordered_json measure_list_build(Context& context, const Scene& scene,
   cl::Kernel kernel(program, "tile_range_lists");
   std::vector<cl_float> lights(4 * std::max<std::size_t>(light_count, 1));
   for (std::size_t i = 0; i < light_count; ++i) {
-    const Light& l = scene.lights()[features.light_order[i]];
+    const Light& l = scene.lights()[model.lights[i].scene_index];
     for (int k = 0; k < 3; ++k) lights[4 * i + k] = l.position[k];
     lights[4 * i + 3] = l.range > 0.0f ? l.range : INFINITY;
   }
@@ -65,7 +65,7 @@ nlohmann::ordered_json measure_list_build(Context& context, const Scene& scene,
   std::size_t host_entries = 0, device_entries = 0;
   for (int r = 0; r < repetitions; ++r) {
     auto t0 = std::chrono::steady_clock::now();
-    const TileLists lists = build_tile_lists(scene, features, tiled, kTile, 0.0, false);
+    const TileLists lists = build_tile_lists(scene, model, tiled, kTile, 0.0, false);
     host_s.push_back(seconds_since(t0));
     host_entries = 0;
     for (std::uint32_t c : lists.counts) host_entries += c;

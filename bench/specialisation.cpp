@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "../host/lib/disk_cache.hpp"  // populating the cache as `clshade warm` does; counters
-#include "../host/lib/features.hpp"    // the build options each family's kernel gets
+#include "../host/lib/plan.hpp"        // the build options each family's kernel gets
 #include "accuracy.hpp"
 #include "bench_scene.hpp"
 #include "clshade/clshade.hpp"
@@ -626,7 +626,13 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
     f["light_count"] = fs.mix.total();
     f["specular"] = fs.specular;
     f["shininess"] = fs.specular ? Json(fs.shininess) : Json(nullptr);
-    f["specialised_defines"] = scene_features(fs.scene, true).defines;
+    {
+      const std::string options =
+          kernel_config(DeviceInfo{}, ShadeOptions{}, fs.scene, derive_lights(fs.scene))
+              .build_options();
+      const std::size_t at = options.find(" -DCLSHADE_SPECIALISED");
+      f["specialised_defines"] = at == std::string::npos ? "" : options.substr(at);
+    }
     families.push_back(f);
   }
   h["families"] = families;

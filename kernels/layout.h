@@ -1,44 +1,83 @@
-/* Memory layout of lights and materials, shared by the host (C++) and the kernels (OpenCL C).
- * The host fills arrays of these structs; the kernels read them from __constant or __global
- * memory. host/lib/shader.cpp static_asserts every size and offset below.
- * Each struct exists twice: with float members for the float32 precision modes and with double
- * members for Precision::Reference. */
+/* What the host (C++) and the kernels (OpenCL C) must agree on: the memory layout of lights,
+ * materials and the per-dispatch values, and the numbers that name light kinds, attenuation
+ * forms, specular models, power classes and flags. host/lib/pack.cpp static_asserts every size
+ * and offset below. Each real-valued struct exists twice: with float members for the float32
+ * precision modes and with double members for Precision::Reference. */
 #ifndef CLSHADE_LAYOUT_H
 #define CLSHADE_LAYOUT_H
 
 #ifdef __OPENCL_C_VERSION__
 typedef uint clshade_u32;
+typedef ulong clshade_u64;
 #else
 #include <cstdint>
 typedef std::uint32_t clshade_u32;
+typedef std::uint64_t clshade_u64;
 #endif
 
-/* Light types (clshade_light.type). */
+/* Light kinds (clshade_light.kind). A spot light is a positional light with a cone; a spot with
+ * cutoff 180 has none and shades exactly as a point light. */
 #define CLSHADE_LIGHT_DIRECTIONAL 0u
-#define CLSHADE_LIGHT_POINT 1u
-#define CLSHADE_LIGHT_SPOT 2u
+#define CLSHADE_LIGHT_POSITIONAL 1u
 
-/* One light, as the kernels consume it: everything that does not vary per sample is
- * precomputed on the host (host/lib/shader.cpp, pack_lights).
+/* Attenuation forms: att = 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN) with the terms
+ * that are zero left out (clshade_light.form). */
+#define CLSHADE_ATT_GENERAL 0u
+#define CLSHADE_ATT_NONE 1u      /* (1, 0, 0) */
+#define CLSHADE_ATT_CONSTANT 2u  /* (k_c, 0, 0) */
+#define CLSHADE_ATT_LINEAR 3u    /* (k_c, k_l, 0) */
+#define CLSHADE_ATT_QUADRATIC 4u /* (0, 0, k_q) */
+
+/* Specular models. */
+#define CLSHADE_SPEC_NONE 0u /* no material has a specular colour */
+#define CLSHADE_SPEC_PHONG 1u
+#define CLSHADE_SPEC_BLINN 2u
+
+/* What the specialised kernel knows about the shininess of the materials that have a specular
+ * colour (CLSHADE_POW). Whatever the class, a work-item takes the same path for the same
+ * samples, so every kernel computes the same bits (kernels/model.cl, power_kind). */
+#define CLSHADE_POW_ANY 0u     /* any shininess */
+#define CLSHADE_POW_INTEGER 1u /* integers up to CLSHADE_POW_MAX_INTEGER */
+#define CLSHADE_POW_UNIFORM 2u /* one integer, CLSHADE_SHININESS, for every material */
+#define CLSHADE_POW_MAX_INTEGER 256u
+
+/* Flags (clshade_dispatch.flags). */
+#define CLSHADE_FLAG_CLAMP 1u    /* clamp the beauty to [0, 1] */
+#define CLSHADE_FLAG_SPECULAR 2u /* some material has a specular colour */
+#define CLSHADE_FLAG_BLINN 4u    /* Blinn-Phong rather than Phong */
+#define CLSHADE_FLAG_AMBIENT 8u  /* some light has an ambient colour of its own */
+
+/* Light groups: lights of one kind, attenuation form, cone and range, packed next to each other
+ * (host/lib/light_model.cpp orders them). At most this many groups exist. */
+#define CLSHADE_MAX_GROUPS 21u
+
+/* The smallest attenuation denominator used: att = 1 / max(k_c + k_l d + k_q d^2, this). It
+ * keeps a light exactly at a sample finite. host/lib/reference.cpp uses the same value. */
+#define CLSHADE_ATT_DENOM_MIN 1.17549435e-38 /* FLT_MIN */
+
+/* One light, as the kernels consume it; everything that does not vary per sample is computed
+ * on the host (host/lib/pack.cpp):
+ *   pos       point and spot lights, relative to the dispatch's origin
  *   dir       directional: the unit vector towards the light, -normalize(d);
  *             spot: the unit cone axis normalize(d); point: unused
  *   cos_cutoff  spot: cos(cutoff), exactly 0 at 90 and 1 at 0 degrees
- *   has_cone  spot: 1 when cutoff < 180, 0 when the cone is off (spot factor 1)
- *   has_ambient  1 when the light's own ambient colour is not zero
- *   inv_range2 / has_range  point and spot lights with a range R: 1 / R^2 (capped at the
- *             largest finite value) and 1; the window is clamp(1 - (d^2 / R^2)^2, 0, 1)^2 */
+ *   inv_range2  lights with a range R: 1 / R^2, capped at the largest finite value
+ *   kind, form  CLSHADE_LIGHT_* and CLSHADE_ATT_*
+ *   has_cone  a spot with cutoff < 180; has_ambient: its own ambient colour is not zero;
+ *   has_range: a range is set */
 #define CLSHADE_DEFINE_LIGHT(NAME, REAL)                    \
   typedef struct {                                          \
     REAL pos_x, pos_y, pos_z, cos_cutoff;                   \
     REAL dir_x, dir_y, dir_z, spot_exponent;                \
     REAL color_r, color_g, color_b, att_c;                  \
     REAL ambient_r, ambient_g, ambient_b, att_l;            \
-    REAL att_q, inv_range2, reserved1, reserved2;           \
-    clshade_u32 type, has_cone, has_ambient, has_range;     \
-    clshade_u32 reserved5, reserved6, reserved7, reserved8; \
+    REAL att_q, inv_range2, reserved0, reserved1;           \
+    clshade_u32 kind, form, has_cone, has_ambient;          \
+    clshade_u32 has_range, reserved2, reserved3, reserved4; \
   } NAME
 
-/* One material. */
+/* One material. Materials without a specular colour carry the shininess the host chose for
+ * them (host/lib/pack.cpp), so that they never change which power path a work-item takes. */
 #define CLSHADE_DEFINE_MATERIAL(NAME, REAL)             \
   typedef struct {                                      \
     REAL ambient_r, ambient_g, ambient_b, shininess;    \
@@ -47,27 +86,37 @@ typedef std::uint32_t clshade_u32;
     REAL emission_r, emission_g, emission_b, reserved2; \
   } NAME
 
-CLSHADE_DEFINE_LIGHT(clshade_light_f32, float);
-CLSHADE_DEFINE_MATERIAL(clshade_material_f32, float);
-#if !defined(__OPENCL_C_VERSION__) || defined(CLSHADE_REAL_IS_DOUBLE)
-CLSHADE_DEFINE_LIGHT(clshade_light_f64, double);
-CLSHADE_DEFINE_MATERIAL(clshade_material_f64, double);
-#endif
-
-/* Values that are the same for every sample, passed by value to the kernels. */
+/* Values that are the same for every sample of a dispatch. The kernels shade the positions
+ * minus `origin`, computed in REAL: the reference precision rebases float positions in double
+ * on the device; the float precisions get positions already rebased and origin 0. */
 #define CLSHADE_DEFINE_FRAME(NAME, REAL)                                  \
   typedef struct {                                                        \
     REAL eye_x, eye_y, eye_z, reserved0;                                  \
     REAL global_ambient_r, global_ambient_g, global_ambient_b, reserved1; \
+    REAL origin_x, origin_y, origin_z, reserved2;                         \
   } NAME
 
+CLSHADE_DEFINE_LIGHT(clshade_light_f32, float);
+CLSHADE_DEFINE_MATERIAL(clshade_material_f32, float);
 CLSHADE_DEFINE_FRAME(clshade_frame_f32, float);
 #if !defined(__OPENCL_C_VERSION__) || defined(CLSHADE_REAL_IS_DOUBLE)
+CLSHADE_DEFINE_LIGHT(clshade_light_f64, double);
+CLSHADE_DEFINE_MATERIAL(clshade_material_f64, double);
 CLSHADE_DEFINE_FRAME(clshade_frame_f64, double);
 #endif
 
-/* The smallest attenuation denominator used: att = 1 / max(k_c + k_l d + k_q d^2, this). It
- * keeps a light exactly at a sample finite. Must match host/lib/reference.cpp. */
-#define CLSHADE_ATT_DENOM_MIN 1.17549435e-38 /* FLT_MIN */
+/* The integer values of one dispatch, passed by value. Group g of the packed lights is
+ * [group_start[g], group_start[g + 1]). With culling (tile_shift > 0) the samples come in tiles
+ * of 2^tile_shift and tile t evaluates, for group g, the lights
+ * tile_lights[tile_starts[t (group_count + 1) + g] .. tile_starts[t (group_count + 1) + g + 1]);
+ * tile_base is the dispatch's first sample in the tile order. */
+typedef struct {
+  clshade_u64 count;
+  clshade_u64 tile_base;
+  clshade_u32 material_count, light_count, flags, group_count;
+  clshade_u32 tile_shift, reserved0, reserved1, reserved2;
+  clshade_u32 group_start[CLSHADE_MAX_GROUPS + 1u];
+  clshade_u32 reserved3, reserved4;
+} clshade_dispatch;
 
 #endif /* CLSHADE_LAYOUT_H */

@@ -1,194 +1,286 @@
-/* Entry points of the shading program. The host builds it with
- *   -DCLSHADE_VECTOR_WIDTH=<2|4|8|16>   samples per work-item of the vector-shaped kernel
- *   -DCLSHADE_PRECISION=<0|1|2>         reference (double), precise, fast
- *   -DCLSHADE_HALF_STORAGE              positions, normals and outputs stored as 16-bit halves
- * and gets two kernels: shade_samples_vector (CLSHADE_VECTOR_WIDTH samples per work-item, for
- * CPU SIMD) and shade_samples_scalar (one sample per work-item, for GPUs and for the tail of the
- * vector kernel). Both expand the same body, shade_body.cl. */
+/* The shading kernels: how samples map to work-items, how they are loaded and stored, and the
+ * loop over the lights; the model itself is model.cl. The host builds it with
+ *   -DCLSHADE_LANES=<1|2|4|8|16>  samples per work-item: 1 is the scalar shape (one sample per
+ *                                 work-item, for GPUs), more the vector shape (CPU SIMD); a
+ *                                 dispatch is always a whole number of work-items (the host
+ *                                 pads the tail of a call)
+ *   -DCLSHADE_PRECISION=<0|1|2>   reference (double), precise, fast
+ *   -DCLSHADE_HALF_STORAGE        positions, normals and outputs stored as 16-bit halves
+ * and, for the specialised kernel (host/lib/features.cpp), CLSHADE_SPECIALISED, CLSHADE_SPEC,
+ * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM), CLSHADE_AMBIENT,
+ * CLSHADE_GROUP_COUNT and CLSHADE_LIGHT_GROUPS(X) = X(group, kind, form, cone, ranged) for each
+ * light group, in packing order. */
 #define CLSHADE_PRECISION_REFERENCE 0
 #define CLSHADE_PRECISION_PRECISE 1
 #define CLSHADE_PRECISION_FAST 2
-
 #ifndef CLSHADE_PRECISION
 #define CLSHADE_PRECISION CLSHADE_PRECISION_PRECISE
 #endif
-#ifndef CLSHADE_VECTOR_WIDTH
-#define CLSHADE_VECTOR_WIDTH 16
-#endif
-
 #if CLSHADE_PRECISION == CLSHADE_PRECISION_REFERENCE
 #define CLSHADE_REAL_IS_DOUBLE 1
 #pragma OPENCL EXTENSION cl_khr_fp64 : enable
 #endif
 
+/* In this order: each file uses the ones before it. */
+// clang-format off
 #include "layout.h"
-
-/* Specular model and power evaluation (CLSHADE_SPEC, CLSHADE_POW in the specialised kernel). */
-#define CLSHADE_SPEC_NONE 0u
-#define CLSHADE_SPEC_PHONG 1u
-#define CLSHADE_SPEC_BLINN 2u
-#define CLSHADE_POW_ANY 0u     /* repeated squaring when uniform and integer, else exp2/log2 */
-#define CLSHADE_POW_INTEGER 1u /* every shininess is an integer <= 256: never exp2/log2 */
-
-/* x^n lane by lane, for integer exponents n <= 256 that differ between lanes. */
-#define CLSHADE_POWI_LANES(result, x, n)                      \
-  do {                                                        \
-    realv b_ = (x);                                           \
-    (result) = (realv)(REAL)1;                                \
-    for (uint bit_ = 1u; bit_ <= 256u; bit_ <<= 1) {          \
-      (result) = (((n)&bit_) != 0u) ? (result)*b_ : (result); \
-      b_ *= b_;                                               \
-    }                                                         \
-  } while (0)
-
-/* Attenuation forms of a light group: 1 / max(k_c + k_l d + k_q d^2, CLSHADE_ATT_DENOM_MIN)
- * with the terms that are zero left out. */
-#define CLSHADE_ATT_GENERAL 0u
-#define CLSHADE_ATT_NONE 1u      /* (1, 0, 0) */
-#define CLSHADE_ATT_CONSTANT 2u  /* (k_c, 0, 0) */
-#define CLSHADE_ATT_LINEAR 3u    /* (k_c, k_l, 0) */
-#define CLSHADE_ATT_QUADRATIC 4u /* (0, 0, k_q) */
-
-/* The specialised kernel (host/lib/features.cpp) also gets
- *   CLSHADE_SPECIALISED, CLSHADE_SPEC, CLSHADE_POW, CLSHADE_GROUP_COUNT and
- *   CLSHADE_LIGHT_GROUPS(X) = X(group, count, offset, kind, form, cone, ranged) ... for each
- *   non-empty group of lights, in the order they are packed in the light buffer. */
-#ifndef CLSHADE_GROUP_COUNT
-#define CLSHADE_GROUP_COUNT 1u /* the generic kernel: one group of every light */
-#endif
-
-/* Flags (the `flags` kernel argument); must match host/lib/shader.cpp. */
-#define CLSHADE_FLAG_BLINN 1u
-#define CLSHADE_FLAG_CLAMP 2u
-#define CLSHADE_FLAG_SPECULAR 4u /* some material has a non-zero specular colour */
-
-#ifdef CLSHADE_REAL_IS_DOUBLE
-#define REAL double
-typedef clshade_light_f64 light_t;
-typedef clshade_material_f64 material_t;
-typedef clshade_frame_f64 frame_t;
-#define REAL_MAX DBL_MAX
-#define CLSHADE_REAL_MIN DBL_MIN
+#include "lanes.h"
+#include "estimates.cl"
+// clang-format on
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+#include "math_fast.cl"
 #else
-#define REAL float
-typedef clshade_light_f32 light_t;
-typedef clshade_material_f32 material_t;
-typedef clshade_frame_f32 frame_t;
-#define REAL_MAX FLT_MAX
-#define CLSHADE_REAL_MIN FLT_MIN
+#include "math_precise.cl"
 #endif
 
-/* Squared distances outside [2^-100, 2^100] take the scaled path in add_light. */
-#define CLSHADE_DIST2_LOW 7.88860905e-31
-#define CLSHADE_DIST2_HIGH 1.26765060e30
-
-#define CLSHADE_CAT_(a, b) a##b
-#define CLSHADE_CAT(a, b) CLSHADE_CAT_(a, b)
-
-/* x^n for a non-negative integer n by repeated squaring: about 2 log2(n) multiplications,
- * exact to a few ulp. Used whenever the exponent is an integer up to 256 in every lane. */
-#define CLSHADE_POWI(result, x, n)            \
-  do {                                        \
-    realv b_ = (x);                           \
-    (result) = (realv)(REAL)1;                \
-    for (uint e_ = (n); e_ != 0u; e_ >>= 1) { \
-      if (e_ & 1u) (result) *= b_;            \
-      b_ *= b_;                               \
-    }                                         \
-  } while (0)
-
-/* Function names carry the width, so each shape gets its own copy of the maths. (Names that
- * are built-ins, like log2, would be expanded: PoCL defines them as macros.) */
-#define CLSHADE_FN(name) CLSHADE_CAT(CLSHADE_CAT(clshade_, name), CLSHADE_CAT(_w, W))
-#define CLSHADE_AS_INTV(x) CLSHADE_CAT(as_, intv)(x)
-#define CLSHADE_AS_REALV(x) CLSHADE_CAT(as_, realv)(x)
-#define CLSHADE_AS_UINTV(x) CLSHADE_CAT(as_, uintv)(x)
-#define CLSHADE_CONVERT_INTV(x) CLSHADE_CAT(convert_, intv)(x)
-#define CLSHADE_CONVERT_REALV(x) CLSHADE_CAT(convert_, realv)(x)
-/* Storage of positions, normals (IN_T) and outputs (OUT_T). Halves are only ever touched by
- * vload_half / vstore_half, which OpenCL 1.2 provides without cl_khr_fp16. */
+/* Storage of positions and normals (IN_T) and outputs (OUT_T). Halves are ushort bit patterns
+ * converted by half.cl, so no cl_khr_fp16 is needed. */
 #ifdef CLSHADE_HALF_STORAGE
-#define IN_T ushort /* half bit patterns: see half.cl */
+#include "half.cl"
+#define IN_T ushort
 #define OUT_T ushort
+#define IN_LANES ushortv
+#define TO_REALV(v) clshade_half_to_float(v)
+#define TO_OUT(v) clshade_float_to_half(v)
+#define OUT_LANES ushortv
 #else
 #define IN_T float
 #define OUT_T REAL
+#define IN_LANES floatv
+#define TO_REALV(v) CONVERT_REALV(v)
+#define TO_OUT(v) (v)
+#define OUT_LANES realv
 #endif
 
-/* Vector shape. */
-#define W CLSHADE_VECTOR_WIDTH
-#define realv CLSHADE_CAT(REAL, W)
-#ifdef CLSHADE_REAL_IS_DOUBLE /* lane masks must match the element size */
-#define uintv CLSHADE_CAT(ulong, W)
-#define intv CLSHADE_CAT(long, W)
-#else
-#define uintv CLSHADE_CAT(uint, W)
-#define intv CLSHADE_CAT(int, W)
-#endif
-#define ushortv CLSHADE_CAT(ushort, W)
-#ifdef CLSHADE_HALF_STORAGE
-#define LOAD_F(ptr) CLSHADE_FN(half_to_float)(CLSHADE_CAT(vload, W)(0, (ptr)))
-#define TO_OUT(v) CLSHADE_FN(float_to_half)(v)
-#define outv ushortv
-#else
-#define TO_OUT(v) (v)
-#define outv realv
-#define LOAD_F(ptr) CLSHADE_CAT(convert_, realv)(CLSHADE_CAT(vload, W)(0, (ptr)))
-#endif
-#define LOAD_REALV(ptr) CLSHADE_CAT(vload, W)(0, (ptr))
-#define STORE_REALV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
-#define STORE_OUTV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
-#define CLSHADE_ANY(cond) any(cond)
-#define KERNEL_NAME shade_samples_vector
-#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
-#include "math_fast.cl"
-#else
-#include "math_precise.cl"
-#endif
-#ifdef CLSHADE_HALF_STORAGE
-#include "half.cl"
-#endif
-#include "shade_body.cl"
-#undef W
-#undef realv
-#undef uintv
-#undef intv
-#undef LOAD_F
-#undef LOAD_REALV
-#undef STORE_REALV
-#undef STORE_OUTV
-#undef ushortv
-#undef outv
-#undef TO_OUT
-#undef CLSHADE_ANY
-#undef KERNEL_NAME
+#include "model.cl"
 
-/* Scalar shape. */
-#define W 1
-#define realv REAL
-#define uintv uint
-#define intv int
-#define ushortv ushort
-#ifdef CLSHADE_HALF_STORAGE
-#define LOAD_F(ptr) CLSHADE_FN(half_to_float)((ptr)[0])
-#define TO_OUT(v) CLSHADE_FN(float_to_half)(v)
-#define outv ushortv
+/* Interleaved RGB of the work-item's samples, converted to the storage type first. */
+CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const rgbv c) {
+  OUT_T r[W], g[W], b[W];
+  STOREV(TO_OUT(c.r), r);
+  STOREV(TO_OUT(c.g), g);
+  STOREV(TO_OUT(c.b), b);
+  __global OUT_T* o = out + 3 * s;
+  for (uint j = 0; j < W; ++j) {
+    o[3 * j] = r[j];
+    o[3 * j + 1] = g[j];
+    o[3 * j + 2] = b[j];
+  }
+}
+
+#ifdef CLSHADE_SPECIALISED
+#define SPEC_OF(flags) CLSHADE_SPEC
+#define POW_CLASS CLSHADE_POW
+#define AMBIENT_OF(flags) CLSHADE_AMBIENT
+#define GROUP_COUNT(args) CLSHADE_GROUP_COUNT
 #else
-#define LOAD_F(ptr) ((REAL)(ptr)[0])
-#define TO_OUT(v) (v)
-#define outv realv
+#define SPEC_OF(flags)                                        \
+  (((flags)&CLSHADE_FLAG_SPECULAR) == 0u ? CLSHADE_SPEC_NONE  \
+   : ((flags)&CLSHADE_FLAG_BLINN) != 0u  ? CLSHADE_SPEC_BLINN \
+                                         : CLSHADE_SPEC_PHONG)
+#define POW_CLASS CLSHADE_POW_ANY
+#define AMBIENT_OF(flags) (((flags)&CLSHADE_FLAG_AMBIENT) != 0u)
+#define GROUP_COUNT(args) ((args)->group_count)
 #endif
-#define LOAD_REALV(ptr) ((ptr)[0])
-#define STORE_REALV(v, ptr) ((ptr)[0] = (v))
-#define STORE_OUTV(v, ptr) ((ptr)[0] = (v))
-#define CLSHADE_ANY(cond) (cond)
-#define KERNEL_NAME shade_samples_scalar
-#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
-#include "math_fast.cl"
+
+/* Every light, group by group in packing order; with culling (tile_starts) only the tile's
+ * lists. kind, form, cone and range come from each light, except in the specialised kernel's
+ * plain pass, where each group's are compile-time constants. */
+CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
+                               __global const uint* restrict tile_starts,
+                               __global const uint* restrict tile_lights, const ulong tile_row,
+                               const clshade_dispatch* a, const int robust, const sample_t* smp,
+                               sums_t* acc, uintv* far) {
+  const int culled = tile_starts != 0;
+  const uint spec = SPEC_OF(a->flags);
+  const int ambient = AMBIENT_OF(a->flags);
+#ifdef CLSHADE_SPECIALISED
+  if (!robust) {
+#define CLSHADE_GROUP(g, kind, form, cone, ranged)                                               \
+  {                                                                                              \
+    const uint begin = culled ? tile_starts[tile_row + (g)] : a->group_start[g];                 \
+    const uint end = culled ? tile_starts[tile_row + (g) + 1u] : a->group_start[(g) + 1u];       \
+    for (uint k = begin; k < end; ++k) {                                                         \
+      const uint li = culled ? tile_lights[k] : k;                                               \
+      add_light(lights + li, (kind), (form), (cone), (ranged), spec, POW_CLASS, ambient, 0, smp, \
+                acc, far);                                                                       \
+    }                                                                                            \
+  }
+    CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
+#undef CLSHADE_GROUP
+    return;
+  }
+#endif
+  const uint groups = GROUP_COUNT(a);
+  for (uint g = 0; g < groups; ++g) {
+    const uint begin = culled ? tile_starts[tile_row + g] : a->group_start[g];
+    const uint end = culled ? tile_starts[tile_row + g + 1u] : a->group_start[g + 1u];
+    for (uint k = begin; k < end; ++k) {
+      __global const light_t* light = lights + (culled ? tile_lights[k] : k);
+      const uint kind = light->kind, form = light->form;
+      const int cone = light->has_cone != 0u, ranged = light->has_range != 0u;
+      if (robust)
+        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 1, smp, acc, far);
+      else
+        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 0, smp, acc, far);
+    }
+  }
+}
+
+/* How shade_samples treats a work-item. The plain kernel takes what nearly every work-item is:
+ * one material, every light at a distance whose square float holds. It gives up on the others,
+ * writing nothing, and lists them for shade_general, which takes any materials and, where a
+ * light is 1e-30 or 1e20 away, the robust path. So the plain kernel carries neither's code:
+ * registers and compile time go to the common case. */
+#define MODE_PLAIN 0
+#define MODE_GENERAL 1
+#define MODE_ROBUST 2
+
+/* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
+CLSHADE_INLINE int shade_samples(
+    const clshade_dispatch* args, const frame_t* frame_ptr, __global const IN_T* restrict px,
+    __global const IN_T* restrict py, __global const IN_T* restrict pz,
+    __global const IN_T* restrict nx_in, __global const IN_T* restrict ny_in,
+    __global const IN_T* restrict nz_in, __global const uint* restrict material_u32,
+    __global const ushort* restrict material_u16, __global const uchar* restrict mask,
+    __global const material_t* restrict materials, __global const light_t* restrict lights,
+    __global const uint* restrict tile_starts, __global const uint* restrict tile_lights,
+    __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
+    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular, const ulong s,
+    const int mode) {
+  const frame_t frame = *frame_ptr;
+  /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
+  intv keep = (intv)(-1);
+  if (mask) {
+#if W == 1
+    keep = mask[s] != 0;
 #else
-#include "math_precise.cl"
+    keep = CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0;
 #endif
-#ifdef CLSHADE_HALF_STORAGE
-#include "half.cl"
-#endif
-#include "shade_body.cl"
+    if (!ANY(keep)) {
+      const rgbv zero = rgb_splat(0, 0, 0);
+      store_rgb(out_rgb, s, zero);
+      if (out_ambient) store_rgb(out_ambient, s, zero);
+      if (out_diffuse) store_rgb(out_diffuse, s, zero);
+      if (out_specular) store_rgb(out_specular, s, zero);
+      return 1;
+    }
+  }
+
+  /* Material of each lane; indices beyond the table are clamped (the host rejects them before
+   * dispatch; this only keeps the device from reading out of bounds). */
+  uint32v id = (uint32v)0u;
+  if (material_u32)
+    id = min(LOADV(material_u32 + s), (uint32v)(args->material_count - 1u));
+  else if (material_u16)
+    id = min(CONVERT_UINT32V(LOADV(material_u16 + s)), (uint32v)(args->material_count - 1u));
+  const int one_material = !ANY(id != (uint32v)LANE0(id));
+  if (mode == MODE_PLAIN && !one_material) return 0;
+
+  /* Positions relative to the dispatch's origin (0 except for the reference precision). */
+  const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
+  const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
+  const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
+  sample_t smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
+                             TO_REALV(LOADV(nz_in + s)), &frame);
+  rgbv ka, kd, ks, ke;
+  if (mode == MODE_PLAIN || one_material) {
+    const material_t m = materials[LANE0(id)];
+    ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
+    kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
+    ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
+    ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
+    smp.shininess = (realv)m.shininess;
+  } else {
+    /* Lane by lane, in a loop kept rolled. */
+    uint ids[W];
+    STOREV(id, ids);
+    REAL t[13][W];
+    _Pragma("unroll 1") for (uint j = 0; j < W; ++j) {
+      const material_t m = materials[ids[j]];
+      t[0][j] = m.ambient_r;
+      t[1][j] = m.ambient_g;
+      t[2][j] = m.ambient_b;
+      t[3][j] = m.diffuse_r;
+      t[4][j] = m.diffuse_g;
+      t[5][j] = m.diffuse_b;
+      t[6][j] = m.specular_r;
+      t[7][j] = m.specular_g;
+      t[8][j] = m.specular_b;
+      t[9][j] = m.emission_r;
+      t[10][j] = m.emission_g;
+      t[11][j] = m.emission_b;
+      t[12][j] = m.shininess;
+    }
+    ka.r = LOADV(t[0]);
+    ka.g = LOADV(t[1]);
+    ka.b = LOADV(t[2]);
+    kd.r = LOADV(t[3]);
+    kd.g = LOADV(t[4]);
+    kd.b = LOADV(t[5]);
+    ks.r = LOADV(t[6]);
+    ks.g = LOADV(t[7]);
+    ks.b = LOADV(t[8]);
+    ke.r = LOADV(t[9]);
+    ke.g = LOADV(t[10]);
+    ke.b = LOADV(t[11]);
+    smp.shininess = LOADV(t[12]);
+  }
+  smp.power_kind = power_kind(smp.shininess, POW_CLASS);
+  smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
+  smp.shininess_u = CONVERT_UINTV(smp.shininess);
+
+  /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
+  const ulong tile_row =
+      tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
+                  : 0ul;
+  sums_t acc;
+  acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
+  uintv far = (uintv)0;
+  const int robust = mode == MODE_ROBUST;
+  add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
+  /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
+  if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
+
+  const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, mask != 0,
+                            (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
+  store_rgb(out_rgb, s, o.beauty);
+  if (out_ambient) store_rgb(out_ambient, s, o.ambient);
+  if (out_diffuse) store_rgb(out_diffuse, s, o.diffuse);
+  if (out_specular) store_rgb(out_specular, s, o.specular);
+  return 1;
+}
+
+/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them. robust_list[0]
+ * counts the work-items shade left to shade_general, listed from robust_list[1] on. */
+#define SHADE_PARAMETERS                                                                      \
+  const clshade_dispatch args, const frame_t frame, __global const IN_T *restrict px,         \
+      __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
+      __global const IN_T *restrict nx_in, __global const IN_T *restrict ny_in,               \
+      __global const IN_T *restrict nz_in, __global const uint *restrict material_u32,        \
+      __global const ushort *restrict material_u16, __global const uchar *restrict mask,      \
+      __global const material_t *restrict materials, __global const light_t *restrict lights, \
+      __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
+      __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
+      __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
+      __global uint *restrict robust_list
+#define SHADE_ARGUMENTS                                                                        \
+  &args, &frame, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
+      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular
+
+__kernel void shade(SHADE_PARAMETERS) {
+  const ulong wi = get_global_id(0);
+  /* The global size is a whole number of work-groups, so some work-items have nothing. */
+  if (wi * W >= args.count) return;
+  if (!shade_samples(SHADE_ARGUMENTS, wi * W, MODE_PLAIN))
+    robust_list[1u + atomic_inc(robust_list)] = (uint)wi;
+}
+
+/* The work-items `shade` listed. */
+__kernel void shade_general(SHADE_PARAMETERS) {
+  const uint k = (uint)get_global_id(0);
+  if (k >= robust_list[0]) return;
+  const ulong s = (ulong)robust_list[1u + k] * W;
+  if (!shade_samples(SHADE_ARGUMENTS, s, MODE_GENERAL))
+    shade_samples(SHADE_ARGUMENTS, s, MODE_ROBUST);
+}

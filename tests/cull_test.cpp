@@ -148,8 +148,6 @@ double distance(const Vec3& a, double x, double y, double z) {
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
-bool has_range(const Light& l) { return l.type != LightType::Directional && l.range > 0.0f; }
-
 // The library decides reach in float: a distance from float inputs evaluated in float is off by a
 // few 2^-24 relative (below 1e-6). A light whose range ends within 1e-5 of the distance adds at
 // most (1 - (1 - 1e-5)^4)^2 = 1.6e-9 of its unwindowed value there, so the counts below do not

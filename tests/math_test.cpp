@@ -23,29 +23,37 @@ namespace {
 const char* kTestKernels = R"CLC(
 __kernel void test_log2(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_log2v_w16(vload16(i, x)), i, y);
+  vstore16(clshade_log2(vload16(i, x)), i, y);
 }
 __kernel void test_exp2(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_exp2v_w16(vload16(i, x)), i, y);
+  vstore16(clshade_exp2(vload16(i, x)), i, y);
 }
 __kernel void test_rsqrt(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_rsqrtv_w16(vload16(i, x)), i, y);
+  vstore16(clshade_rsqrt(vload16(i, x)), i, y);
+}
+__kernel void test_rsqrt_nr(__global const float* x, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_rsqrt_nr(vload16(i, x)), i, y);
+}
+__kernel void test_recip_nr(__global const float* x, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(clshade_recip_nr(vload16(i, x)), i, y);
 }
 #ifdef CLSHADE_HALF_STORAGE
 __kernel void test_half_to_float(__global const ushort* h, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_half_to_float_w16(vload16(i, h)), i, y);
+  vstore16(clshade_half_to_float(vload16(i, h)), i, y);
 }
 __kernel void test_float_to_half(__global const float* x, __global ushort* h) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_float_to_half_w16(vload16(i, x)), i, h);
+  vstore16(clshade_float_to_half(vload16(i, x)), i, h);
 }
 #endif
 __kernel void test_pow01(__global const float* x, __global const float* p, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_pow01_w16(vload16(i, x), vload16(i, p)), i, y);
+  vstore16(clshade_pow01(vload16(i, x), vload16(i, p)), i, y);
 }
 )CLC";
 
@@ -81,7 +89,7 @@ class KernelMath : public testing::TestWithParam<Precision> {
     cl_int err;
     cl_program prog = clCreateProgramWithSource(ctx, 1, &text, nullptr, &err);
     std::string opts =
-        "-cl-std=CL1.2 -cl-denorms-are-zero -DCLSHADE_HALF_STORAGE -DCLSHADE_VECTOR_WIDTH=16 "
+        "-w -cl-std=CL1.2 -cl-denorms-are-zero -DCLSHADE_HALF_STORAGE -DCLSHADE_LANES=16 "
         "-DCLSHADE_PRECISION=" +
         std::to_string(static_cast<int>(GetParam()));
     err = clBuildProgram(prog, 1, &dev, opts.c_str(), nullptr, nullptr);
@@ -234,22 +242,60 @@ TEST_P(KernelMath, Pow01RelativeErrorWhereTheResultMatters) {
               e.max_rel, e.at, e.max_abs);
 }
 
-TEST_P(KernelMath, RsqrtRelativeErrorAcrossTheFloatRange) {
+std::vector<float> log_spaced(double lo_exp, double hi_exp, int count) {
   std::vector<float> x;
-  for (int i = 0; i <= 2000000; ++i)
-    x.push_back(static_cast<float>(std::pow(10.0, -36.0 + 72.0 * i / 2000000.0)));
-  std::vector<float> r = run("test_rsqrt", x);
+  for (int i = 0; i <= count; ++i)
+    x.push_back(static_cast<float>(std::pow(10.0, lo_exp + (hi_exp - lo_exp) * i / count)));
+  return x;
+}
+
+Errors relative_errors(const std::vector<float>& x, const std::vector<float>& r,
+                       double (*want)(double)) {
   Errors e;
   for (std::size_t i = 0; i < x.size(); ++i) {
-    const double want = 1.0 / std::sqrt(static_cast<double>(x[i]));
-    const double rel = std::abs(r[i] - want) / want;
-    if (rel > e.max_rel) e = {rel, 0, x[i]};
+    const double w = want(static_cast<double>(x[i]));
+    const double rel = std::abs(r[i] - w) / w;
+    if (!(rel <= e.max_rel)) e = {rel, 0, x[i]};
   }
-  // Both modes use the built-in rsqrt, which OpenCL allows 2 ulp.
-  const double bound = 2 * std::ldexp(1.0, -23);
-  EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
+  return e;
+}
+
+double exact_rsqrt(double x) { return 1.0 / std::sqrt(x); }
+double exact_recip(double x) { return 1.0 / x; }
+
+// The accurate reciprocal square root, which normalises each sample's normal and eye
+// direction in both modes: the built-in, which OpenCL allows 2 ulp.
+TEST_P(KernelMath, RsqrtRelativeErrorAcrossTheFloatRange) {
+  const std::vector<float> x = log_spaced(-36.0, 36.0, 2000000);
+  const Errors e = relative_errors(x, run("test_rsqrt", x), exact_rsqrt);
+  EXPECT_LE(e.max_rel, 2 * std::ldexp(1.0, -23)) << "worst at x = " << e.at;
   std::printf("rsqrt (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()), e.max_rel,
               e.at);
+}
+
+// The per-light reciprocal square root (the light direction), in both modes: where the device
+// has a 12-bit estimate (x86), one Newton step makes its relative error e into 1.5 e^2 with
+// e <= 1.5 * 2^-12, that is 2.0e-7, plus the step's own three roundings (3 * 2^-24); elsewhere
+// the built-in's 2 ulp.
+TEST_P(KernelMath, LightRsqrtRelativeErrorAcrossTheFloatRange) {
+  const std::vector<float> x = log_spaced(-36.0, 36.0, 2000000);
+  const Errors e = relative_errors(x, run("test_rsqrt_nr", x), exact_rsqrt);
+  EXPECT_LE(e.max_rel, 1.5 * std::ldexp(1.5, -12) * std::ldexp(1.5, -12) + 3 * std::ldexp(1.0, -24))
+      << "worst at x = " << e.at;
+  std::printf("rsqrt_nr (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()),
+              e.max_rel, e.at);
+}
+
+// The per-light reciprocal (the attenuation). precise: the estimate and one Newton step, e^2
+// plus two roundings; fast: the bare estimate, e <= 1.5 * 2^-12 (elsewhere a division).
+TEST_P(KernelMath, LightRecipRelativeErrorAcrossTheFloatRange) {
+  const std::vector<float> x = log_spaced(-37.0, 37.0, 2000000);
+  const Errors e = relative_errors(x, run("test_recip_nr", x), exact_recip);
+  const double est = std::ldexp(1.5, -12);
+  const double bound = fast() ? est : est * est + 2 * std::ldexp(1.0, -24);
+  EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
+  std::printf("recip_nr (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()),
+              e.max_rel, e.at);
 }
 
 TEST_P(KernelMath, HalfToFloatIsExactForEveryHalf) {

@@ -13,17 +13,17 @@ TEST(ProgramCache, InlinesEveryEmbeddedIncludeSoTheDriverNeedsNoFiles) {
   EXPECT_EQ(src.find("#include \""), std::string::npos);
   // The layout header's structs and both kernels are there.
   EXPECT_NE(src.find("clshade_light_f32"), std::string::npos);
-  EXPECT_NE(src.find("shade_samples_vector"), std::string::npos);
-  EXPECT_NE(src.find("shade_samples_scalar"), std::string::npos);
+  EXPECT_NE(src.find("__kernel void shade("), std::string::npos);
+  EXPECT_NE(src.find("__kernel void shade_general("), std::string::npos);
   // Line markers keep compiler messages pointing at the real files.
-  EXPECT_NE(src.find("#line 1 \"shade_body.cl\""), std::string::npos);
+  EXPECT_NE(src.find("#line 1 \"model.cl\""), std::string::npos);
 }
 
 TEST(ProgramCache, UnknownKernelFileIsAnError) { EXPECT_THROW(kernel_source("nope.cl"), Error); }
 
 TEST(ProgramCache, BuildsOncePerOptionsString) {
   Context ctx;
-  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_VECTOR_WIDTH=8";
+  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_LANES=8";
   double first = -1, second = -1;
   cl::Program& a = get_program(ctx.impl(), "shade.cl", options, &first);
   cl::Program& b = get_program(ctx.impl(), "shade.cl", options, &second);
@@ -35,7 +35,7 @@ TEST(ProgramCache, BuildsOncePerOptionsString) {
 TEST(ProgramCache, BuildFailureCarriesTheCallTheErrorNameTheOptionsAndTheLog) {
   Context ctx;
   // float5 does not exist: the vector shape fails to compile.
-  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_VECTOR_WIDTH=5";
+  const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_LANES=5";
   try {
     get_program(ctx.impl(), "shade.cl", options);
     FAIL() << "expected OpenCLError";
@@ -44,7 +44,7 @@ TEST(ProgramCache, BuildFailureCarriesTheCallTheErrorNameTheOptionsAndTheLog) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("clBuildProgram(shade.cl)"), std::string::npos) << msg;
     EXPECT_NE(msg.find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << msg;
-    EXPECT_NE(msg.find("-DCLSHADE_VECTOR_WIDTH=5"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("-DCLSHADE_LANES=5"), std::string::npos) << msg;
     EXPECT_FALSE(e.build_log().empty());
     EXPECT_NE(e.build_log().find("shade"), std::string::npos) << e.build_log();
   }

@@ -22,6 +22,12 @@
 
 namespace clshade {
 
+// A shading program's two kernels (kernels/shade.cl): `shade` takes the work-items of one
+// material with every light at an ordinary distance and lists the others for `shade_general`.
+struct ShadingKernels {
+  cl::Kernel plain, general;
+};
+
 struct Context::Impl {
   cl::Context context;
   cl::Device device;
@@ -31,6 +37,8 @@ struct Context::Impl {
   // Programs keyed by the disk cache's key text (device, driver, source hash, options); see
   // program_cache.cpp.
   std::map<std::string, cl::Program> programs;
+  // The shading kernels of each of those programs, created once (dispatch.cpp).
+  std::map<cl_program, ShadingKernels> kernels;
   // Device buffers kept between shade() calls, by slot: a fresh buffer's pages are faulted in
   // by the kernel that first writes them, which on CPU devices cost as much as the shading.
   std::map<int, cl::Buffer> scratch;

@@ -131,25 +131,23 @@ struct BoundLight {
   double amb[3], dif[3], spe[3];  // light colour times the material maxima
 };
 
-BoundLight prepare(const Light& l, const MaterialMax& m) {
+BoundLight prepare(const Light& l, const DerivedLight& d, const MaterialMax& m) {
   BoundLight b{};
-  b.directional = l.type == LightType::Directional;
-  b.has_cone = l.type == LightType::Spot && l.cutoff != 180.0f;
-  const double dir[3] = {l.direction[0], l.direction[1], l.direction[2]};
-  const double dl = std::sqrt(dot3(dir, dir));
+  b.directional = d.directional;
+  b.has_cone = d.cone;
   for (int k = 0; k < 3; ++k) {
     b.pos[k] = l.position[k];
-    b.dir[k] = dl > 0.0 ? (b.directional ? -1.0 : 1.0) * dir[k] / dl : 0.0;
+    b.dir[k] = d.direction[k];
     b.amb[k] = static_cast<double>(l.ambient[k]) * m.ka[k];
     b.dif[k] = static_cast<double>(l.color[k]) * m.kd[k];
     b.spe[k] = static_cast<double>(l.color[k]) * m.ks[k];
   }
-  b.cos_cutoff = std::sin((90.0 - l.cutoff) * M_PI / 180.0);
+  b.cos_cutoff = d.cone ? d.cos_cutoff : cos_degrees(l.cutoff);
   b.exponent = l.exponent;
   b.kc = l.attenuation[0];
   b.kl = l.attenuation[1];
   b.kq = l.attenuation[2];
-  b.range = b.directional ? 0.0 : static_cast<double>(l.range);
+  b.range = d.ranged ? static_cast<double>(l.range) : 0.0;
   return b;
 }
 
@@ -434,16 +432,17 @@ std::vector<std::uint32_t> tile_order(const Samples& samples, std::size_t image_
   return order;
 }
 
-TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
-                           const TiledSamples& samples, unsigned tile_size, double threshold,
-                           bool normal_cone) {
+TileLists build_tile_lists(const Scene& scene, const LightModel& model, const TiledSamples& samples,
+                           unsigned tile_size, double threshold, bool normal_cone) {
   TileLists out;
-  const std::size_t light_count = features.light_order.size();
-  const std::size_t groups = features.group_starts.size() - 1;
+  const std::size_t light_count = model.lights.size();
+  const std::vector<std::size_t> group_starts = model.group_starts();
+  const std::size_t groups = group_starts.size() - 1;
   const MaterialMax mat = material_max(scene);
   std::vector<BoundLight> lights;
   lights.reserve(light_count);
-  for (std::size_t i : features.light_order) lights.push_back(prepare(scene.lights()[i], mat));
+  for (const DerivedLight& d : model.lights)
+    lights.push_back(prepare(scene.lights()[d.scene_index], d, mat));
 
   const std::size_t tiles = (samples.count + tile_size - 1) / tile_size;
   out.tiles = tiles;
@@ -514,14 +513,14 @@ TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
     std::uint32_t* row = out.starts.data() + t * (groups + 1);
     if (c.all) {
       for (std::size_t g = 0; g <= groups; ++g)
-        row[g] = static_cast<std::uint32_t>(features.group_starts[g]);
+        row[g] = static_cast<std::uint32_t>(group_starts[g]);
       out.counts[t] = static_cast<std::uint32_t>(light_count);
     } else {
       const std::size_t base = out.lights.size();
       out.lights.insert(out.lights.end(), c.kept.begin(), c.kept.end());
       std::size_t k = 0;
       for (std::size_t g = 0; g <= groups; ++g) {
-        while (k < c.kept.size() && c.kept[k] < features.group_starts[g]) ++k;
+        while (k < c.kept.size() && c.kept[k] < group_starts[g]) ++k;
         row[g] = static_cast<std::uint32_t>(base + k);
       }
       row[groups] = static_cast<std::uint32_t>(base + c.kept.size());

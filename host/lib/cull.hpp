@@ -8,7 +8,7 @@
 
 #include "clshade/samples.hpp"
 #include "clshade/scene.hpp"
-#include "features.hpp"
+#include "light_model.hpp"
 
 namespace clshade {
 
@@ -38,10 +38,10 @@ struct TiledSamples {
   std::size_t count;
 };
 
-// Builds the lists for `scene` (lights in the order features.light_order, grouped as
-// features.group_starts). threshold 0 drops only lights whose range misses a tile; > 0 also
-// drops, per tile, the lights with the smallest upper bounds while their sum stays within it.
-TileLists build_tile_lists(const Scene& scene, const SceneFeatures& features,
+// Builds the lists for `scene` (lights in the order and groups of `lights`). threshold 0 drops
+// only lights whose range misses a tile; > 0 also drops, per tile, the lights with the smallest
+// upper bounds while their sum stays within it.
+TileLists build_tile_lists(const Scene& scene, const LightModel& lights,
                            const TiledSamples& samples, unsigned tile_size, double threshold,
                            bool normal_cone);
 

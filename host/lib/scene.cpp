@@ -135,6 +135,14 @@ void Scene::set_eye(const Vec3& eye) {
   desc_.eye = eye;
 }
 
+bool has_cone(const Light& light) {
+  return light.type == LightType::Spot && light.cutoff != 180.0f;
+}
+
+bool has_range(const Light& light) {
+  return light.type != LightType::Directional && light.range > 0.0f;
+}
+
 const char* to_string(LightType type) {
   switch (type) {
     case LightType::Directional:

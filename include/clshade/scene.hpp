@@ -28,6 +28,12 @@ struct Light {
   float range = 0.0f;
 };
 
+// A spot light with a cutoff below 180 degrees; a cutoff of 180 means no cone (and the light
+// shades exactly as a point light).
+bool has_cone(const Light& light);
+// A point or spot light with a range (Light::range > 0); directional lights have none.
+bool has_range(const Light& light);
+
 struct Material {
   std::string name;
   Vec3 ambient{0.0f, 0.0f, 0.0f};

@@ -1,0 +1,146 @@
+#include "cull_path.hpp"
+
+#include <CL/cl_half.h>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "clshade/errors.hpp"
+#include "parallel.hpp"
+
+namespace clshade {
+
+bool culling_applies(const ShadeOptions& options, const LightModel& lights) {
+  if (!(options.cull_threshold >= 0)) return false;
+  return lights.any_positional && (options.cull_threshold > 0 || lights.any_range);
+}
+
+namespace {
+
+float through_half(float v) {
+  v = std::min(std::max(v, -65504.0f), 65504.0f);
+  return cl_half_to_float(cl_half_from_float(v, CL_HALF_RTE));
+}
+
+}  // namespace
+
+std::optional<double> shade_culled(const CulledCall& call, const Samples& samples_in,
+                                   const std::uint8_t* mask, const SampleScan& scan, bool rebase,
+                                   const std::array<double, 3>& origin, const Outputs& out,
+                                   ShadeStats& stats) {
+  const auto tc = std::chrono::steady_clock::now();
+  const ShadeOptions& options = call.options;
+  Samples samples = samples_in;
+  if (mask) {
+    samples.mask = mask;
+    samples.mask_count = samples.size();
+  }
+  const std::size_t n = samples.size();
+  if (n > std::numeric_limits<std::uint32_t>::max())
+    throw InputError("light culling takes at most 2^32 - 1 samples per call");
+  const unsigned tile_size = options.cull_tile_size ? options.cull_tile_size : 256u;
+  const double lo[3] = {scan.lo[0], scan.lo[1], scan.lo[2]};
+  const double hi[3] = {scan.hi[0], scan.hi[1], scan.hi[2]};
+  const std::vector<std::uint32_t> order =
+      tile_order(samples, options.image_width, tile_size, lo, hi);
+  const std::size_t m = order.size();
+
+  // Planar copies in tile order, rebased in double when asked.
+  std::vector<float> planes[6];
+  for (auto& p : planes) p.resize(m);
+  std::vector<std::uint32_t> materials;
+  if (samples.has_materials()) materials.resize(m);
+  const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
+  for (int a = 0; a < 2; ++a) {
+    const Vec3Input& v = *vecs[a];
+    const bool shift = a == 0 && rebase;
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j) {
+        float xyz[3];
+        v.get(order[j], xyz);
+        for (int k = 0; k < 3; ++k)
+          planes[3 * a + k][j] =
+              shift ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
+      }
+    });
+  }
+  if (!materials.empty())
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j) materials[j] = samples.material(order[j]);
+    });
+  // With half storage the kernels see half-rounded positions and normals: bound those, so that
+  // the tiles' boxes and cones hold what is shaded (the rounding is the same the second time).
+  if (call.plain.plan.config.half_storage)
+    for (auto& plane : planes)
+      parallel_for(plane.size(), [&](std::size_t j0, std::size_t j1) {
+        for (std::size_t j = j0; j < j1; ++j) plane[j] = through_half(plane[j]);
+      });
+  const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
+                           {planes[3].data(), planes[4].data(), planes[5].data()},
+                           m};
+  const TileLists lists = build_tile_lists(call.scene, call.lights, tiled, tile_size,
+                                           options.cull_threshold, options.cull_normal_cone);
+  stats.cull_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - tc).count();
+  stats.tiles = lists.tiles;
+  stats.mean_lights = lists.mean_lights;
+  stats.cull_bound = lists.max_dropped_bound;
+
+  // Outputs in tile order.
+  float* user[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
+  std::vector<float> staged[4];
+  std::vector<double> staged_double;
+  StageOutputs inner;
+  float** inner_out[4] = {&inner.rgb, &inner.ambient, &inner.diffuse, &inner.specular};
+  for (int i = 0; i < 4; ++i) {
+    if (!user[i]) continue;
+    staged[i].resize(3 * std::max<std::size_t>(m, 1));
+    *inner_out[i] = staged[i].data();
+  }
+  if (out.rgb_double) {
+    staged_double.resize(3 * std::max<std::size_t>(m, 1));
+    inner.rgb_double = staged_double.data();
+  }
+  std::optional<double> kernel = 0.0;
+  if (m > 0) {
+    Samples tiled_samples;
+    tiled_samples.positions =
+        Vec3Input::planar(planes[0].data(), planes[1].data(), planes[2].data(), m);
+    tiled_samples.normals =
+        Vec3Input::planar(planes[3].data(), planes[4].data(), planes[5].data(), m);
+    if (!materials.empty()) {
+      tiled_samples.material_u32 = materials.data();
+      tiled_samples.material_count = m;
+    }
+    StageInputs in;
+    in.samples = &tiled_samples;
+    PlainCall plain = call.plain;
+    plain.lists = &lists;
+    plain.tile_size = tile_size;
+    kernel = shade_plain(plain, in, inner);
+  }
+
+  // Scatter. Samples that were not tiled are 0.
+  for (int i = 0; i < 4; ++i) {
+    if (!user[i]) continue;
+    if (m < n) std::fill(user[i], user[i] + 3 * n, 0.0f);
+    float* dst = user[i];
+    const float* src = staged[i].data();
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j)
+        for (int k = 0; k < 3; ++k) dst[3 * order[j] + k] = src[3 * j + k];
+    });
+  }
+  if (out.rgb_double) {
+    std::fill(out.rgb_double, out.rgb_double + 3 * n, 0.0);
+    for (std::size_t j = 0; j < m; ++j)
+      for (int k = 0; k < 3; ++k) out.rgb_double[3 * order[j] + k] = staged_double[3 * j + k];
+  }
+  if (out.lights) {
+    std::fill(out.lights, out.lights + n, 0u);
+    for (std::size_t j = 0; j < m; ++j) out.lights[order[j]] = lists.counts[j / tile_size];
+  }
+  return kernel;
+}
+
+}  // namespace clshade

@@ -1,0 +1,44 @@
+// Stage 5 of a shading call: the kernel's arguments, bound in one place, and its launch.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "context_impl.hpp"
+#include "layout.h"
+#include "plan.hpp"
+
+namespace clshade {
+
+// Everything kernels/shade.cl's `shade` takes, by name. Null buffers are optional inputs
+// (material indices, mask, tile lists) and outputs (the separate terms) that are absent.
+struct KernelArgs {
+  clshade_dispatch dispatch{};
+  const std::vector<unsigned char>* frame = nullptr;  // clshade_frame_f32 or _f64
+  cl_mem px = nullptr, py = nullptr, pz = nullptr;
+  cl_mem nx = nullptr, ny = nullptr, nz = nullptr;
+  cl_mem material_u32 = nullptr, material_u16 = nullptr, mask = nullptr;
+  cl_mem materials = nullptr, lights = nullptr;
+  cl_mem tile_starts = nullptr, tile_lights = nullptr;
+  cl_mem rgb = nullptr, ambient = nullptr, diffuse = nullptr, specular = nullptr;
+  // shade lists here the work-items it leaves to shade_general: (1 + work-items) uints, the
+  // first zero before the dispatch.
+  cl_mem general_list = nullptr;
+};
+
+// The program's kernels, created once per program and kept with it.
+ShadingKernels& shading_kernels(Context::Impl& ctx, cl::Program& program);
+
+// Sets every argument of `kernel` and enqueues it over `work_items`; returns its event.
+// Nothing is enqueued for 0 work-items.
+cl::Event enqueue_kernel(Context::Impl& ctx, cl::Kernel& kernel, const Plan& plan,
+                         const KernelArgs& args, std::size_t work_items);
+
+// The plain kernel over args.dispatch.count samples (a multiple of the plan's lanes).
+cl::Event enqueue_shading(Context::Impl& ctx, ShadingKernels& kernels, const Plan& plan,
+                          const KernelArgs& args);
+
+// Device time of finished kernels from profiling, or nothing when the queue cannot profile.
+std::optional<double> kernel_seconds(const Context::Impl& ctx, std::vector<cl::Event>& events);
+
+}  // namespace clshade

@@ -1,0 +1,266 @@
+#include "stage.hpp"
+
+#include <CL/cl_half.h>
+
+#include <algorithm>
+
+#include "clshade/errors.hpp"
+#include "parallel.hpp"
+
+namespace clshade {
+
+namespace {
+
+cl_half to_half(float v) {
+  // Saturate instead of overflowing to infinity (docs/NUMERICS.md).
+  v = std::min(std::max(v, -65504.0f), 65504.0f);
+  return cl_half_from_float(v, CL_HALF_RTE);
+}
+
+}  // namespace
+
+// Host-side staging of one chunk, kept alive until the chunk's commands have finished.
+struct Stager::Chunk {
+  std::vector<float> planes[6];
+  std::vector<cl_half> half_planes[6];
+  std::vector<std::uint32_t> mat32;
+  std::vector<std::uint16_t> mat16;
+  std::vector<std::uint8_t> mask;
+  cl::Buffer in[6], mat32_buffer, mat16_buffer, mask_buffer, out[4];
+  std::vector<float> float_out[4];
+  std::vector<cl_half> half_out[4];
+  std::vector<double> double_out[4];
+};
+
+Stager::Stager(Context::Impl& ctx, const Plan& plan, const StageInputs& in, const StageOutputs& out,
+               std::size_t budget, std::size_t granule)
+    : ctx_(ctx), plan_(plan), in_(in), out_(out) {
+  const Samples& s = *in.samples;
+  n_ = s.size();
+  half_ = plan.config.half_storage;
+  dbl_ = plan.config.precision == Precision::Reference;
+  const bool cpu = ctx.info.is_cpu;
+  direct_in_ = cpu && !half_;
+  direct_out_ = cpu && !dbl_ && !half_;
+  // Chunk size: as many samples as the memory budget holds, a whole number of granules so that
+  // every sample meets the same work-item layout as in a single dispatch.
+  const std::size_t in_bytes = half_ ? 2 : 4, out_bytes = dbl_ ? 8 : half_ ? 2 : 4;
+  std::size_t per_sample = 6 * in_bytes + (s.material_u32 ? 4 : 0) + (s.material_u16 ? 2 : 0) +
+                           ((in.mask || s.mask) ? 1 : 0);
+  const float* user[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
+  for (int i = 0; i < 4; ++i)
+    if (user[i] || (i == 0 && out.rgb_double)) per_sample += 3 * out_bytes;
+  if (budget == 0) budget = std::max<std::size_t>(ctx.info.max_alloc_bytes / 4, 1 << 20);
+  granule = std::max<std::size_t>(granule, 1);
+  const std::size_t chunk = std::max<std::size_t>(budget / per_sample / granule, 1) * granule;
+  const std::size_t lanes = plan.config.lanes;
+  const std::size_t whole = n_ / lanes * lanes;
+  for (std::size_t first = 0; first < whole; first += chunk)
+    specs_.push_back(Spec{first, std::min(chunk, whole - first), false});
+  if (whole < n_) specs_.push_back(Spec{whole, n_ - whole, true});
+  staged_.resize(specs_.size());
+}
+
+Stager::~Stager() = default;
+
+std::size_t Stager::chunk_device_size(std::size_t c) const {
+  return specs_[c].padded ? plan_.config.lanes : specs_[c].count;
+}
+
+cl::Buffer Stager::scratch(int slot, std::size_t bytes, cl_mem_flags flags) {
+  // With a single chunk (the usual case) device-side buffers are reused across calls: a fresh
+  // buffer's pages are faulted in by the kernel that first writes them.
+  if (specs_.size() != 1) return cl::Buffer(ctx_.context, flags, bytes);
+  auto it = ctx_.scratch.find(slot);
+  if (it == ctx_.scratch.end() || it->second.getInfo<CL_MEM_SIZE>() < bytes ||
+      it->second.getInfo<CL_MEM_FLAGS>() != flags)
+    ctx_.scratch[slot] = cl::Buffer(ctx_.context, flags, bytes);
+  return ctx_.scratch[slot];
+}
+
+void Stager::stage(std::size_t c, KernelArgs& args) {
+  cl_call([&] {
+    staged_[c] = std::make_unique<Chunk>();
+    Chunk& k = *staged_[c];
+    const Spec& spec = specs_[c];
+    const Samples& s = *in_.samples;
+    const std::size_t first = spec.first, m = chunk_device_size(c), last = spec.count - 1;
+    const bool cpu = ctx_.info.is_cpu;
+    auto read_only = [&](const void* p, std::size_t bytes, bool in_place) {
+      return cl::Buffer(ctx_.context,
+                        CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                        bytes, const_cast<void*>(p));
+    };
+    auto staged_input = [&](int slot, const void* p, std::size_t bytes) {
+      if (cpu) return read_only(p, bytes, true);
+      cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
+      ctx_.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
+      return b;
+    };
+    const Vec3Input* vecs[2] = {&s.positions, &s.normals};
+    for (int a = 0; a < 2; ++a) {
+      const Vec3Input& v = *vecs[a];
+      const bool rebase = a == 0 && in_.rebase;
+      const bool copy = spec.padded || !v.is_planar() || half_ || rebase || !direct_in_;
+      if (copy) {
+        for (int j = 0; j < 3; ++j) {
+          if (half_)
+            k.half_planes[3 * a + j].resize(m);
+          else
+            k.planes[3 * a + j].resize(m);
+        }
+        const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
+        parallel_for(m, [&](std::size_t i0, std::size_t i1) {
+          for (std::size_t i = i0; i < i1; ++i) {
+            float xyz[3];
+            v.get(first + std::min(i, last), xyz);
+            for (int j = 0; j < 3; ++j) {
+              const float value =
+                  rebase ? static_cast<float>(static_cast<double>(xyz[j]) - o[j]) : xyz[j];
+              if (half_)
+                k.half_planes[3 * a + j][i] = to_half(value);
+              else
+                k.planes[3 * a + j][i] = value;
+            }
+          }
+        });
+      }
+      const float* src[3] = {v.x, v.y, v.z};
+      for (int j = 0; j < 3; ++j) {
+        const int p = 3 * a + j;
+        if (half_)
+          k.in[p] = staged_input(p, k.half_planes[p].data(), m * 2);
+        else if (!copy)
+          k.in[p] = read_only(src[j] + first, m * 4, true);
+        else
+          k.in[p] = staged_input(p, k.planes[p].data(), m * 4);
+      }
+    }
+    const std::uint8_t* mask = in_.mask ? in_.mask : s.mask;
+    if (spec.padded) {
+      auto pad = [&](auto* src, auto& dst) {
+        dst.resize(m);
+        for (std::size_t i = 0; i < m; ++i) dst[i] = src[first + std::min(i, last)];
+        return dst.data();
+      };
+      if (s.material_u32) k.mat32_buffer = read_only(pad(s.material_u32, k.mat32), m * 4, cpu);
+      if (s.material_u16) k.mat16_buffer = read_only(pad(s.material_u16, k.mat16), m * 2, cpu);
+      if (mask) k.mask_buffer = read_only(pad(mask, k.mask), m, cpu);
+    } else {
+      if (s.material_u32) k.mat32_buffer = read_only(s.material_u32 + first, m * 4, cpu);
+      if (s.material_u16) k.mat16_buffer = read_only(s.material_u16 + first, m * 2, cpu);
+      if (mask) k.mask_buffer = read_only(mask + first, m, cpu);
+    }
+    float* user[4] = {out_.rgb, out_.ambient, out_.diffuse, out_.specular};
+    const std::size_t out_bytes = dbl_ ? 8 : half_ ? 2 : 4;
+    for (int i = 0; i < 4; ++i) {
+      const bool wanted = user[i] || (i == 0 && out_.rgb_double);
+      if (!wanted) continue;
+      if (direct_out_ && user[i] && !spec.padded)
+        k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
+                              3 * m * sizeof(float), user[i] + 3 * first);
+      else if (spec.padded)
+        k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY, 3 * m * out_bytes);
+      else
+        k.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
+    }
+    args.dispatch.count = m;
+    args.px = k.in[0]();
+    args.py = k.in[1]();
+    args.pz = k.in[2]();
+    args.nx = k.in[3]();
+    args.ny = k.in[4]();
+    args.nz = k.in[5]();
+    args.material_u32 = k.mat32_buffer();
+    args.material_u16 = k.mat16_buffer();
+    args.mask = k.mask_buffer();
+    args.rgb = k.out[0]();
+    args.ambient = k.out[1]();
+    args.diffuse = k.out[2]();
+    args.specular = k.out[3]();
+    return 0;
+  });
+}
+
+void Stager::read_back(std::size_t c, const cl::Event& kernel) {
+  cl_call([&] {
+    Chunk& k = *staged_[c];
+    const Spec& spec = specs_[c];
+    const std::size_t m = chunk_device_size(c);
+    float* user[4] = {out_.rgb, out_.ambient, out_.diffuse, out_.specular};
+    std::vector<cl::Event> wait;
+    if (kernel()) wait.push_back(kernel);
+    for (int i = 0; i < 4; ++i) {
+      if (!k.out[i]() || (direct_out_ && user[i] && !spec.padded)) continue;
+      void* dst;
+      std::size_t bytes;
+      if (dbl_) {
+        k.double_out[i].resize(3 * m);
+        dst = k.double_out[i].data();
+        bytes = 3 * m * 8;
+      } else if (half_) {
+        k.half_out[i].resize(3 * m);
+        dst = k.half_out[i].data();
+        bytes = 3 * m * 2;
+      } else if (spec.padded) {
+        k.float_out[i].resize(3 * m);
+        dst = k.float_out[i].data();
+        bytes = 3 * m * 4;
+      } else {
+        dst = user[i] + 3 * spec.first;
+        bytes = 3 * m * 4;
+      }
+      // In queue order after the kernel, without blocking the host.
+      ctx_.queue.enqueueReadBuffer(k.out[i], CL_FALSE, 0, bytes, dst,
+                                   wait.empty() ? nullptr : &wait);
+    }
+    return 0;
+  });
+}
+
+void Stager::finish() {
+  float* user[4] = {out_.rgb, out_.ambient, out_.diffuse, out_.specular};
+  cl_call([&] {
+    if (direct_out_) {
+      // Mapping makes the device's writes visible in the host arrays (no copy on CPUs).
+      for (std::size_t c = 0; c < specs_.size(); ++c) {
+        Chunk& k = *staged_[c];
+        if (specs_[c].padded) continue;
+        for (int i = 0; i < 4; ++i) {
+          if (!user[i] || !k.out[i]()) continue;
+          void* p = ctx_.queue.enqueueMapBuffer(k.out[i], CL_FALSE, CL_MAP_READ, 0,
+                                                3 * chunk_device_size(c) * sizeof(float));
+          ctx_.queue.enqueueUnmapMemObject(k.out[i], p);
+        }
+      }
+    }
+    ctx_.queue.finish();
+    return 0;
+  });
+  for (std::size_t c = 0; c < specs_.size(); ++c) {
+    Chunk& k = *staged_[c];
+    const std::size_t base = 3 * specs_[c].first, len = 3 * specs_[c].count;
+    for (int i = 0; i < 4; ++i) {
+      if (!k.double_out[i].empty()) {
+        const std::vector<double>& d = k.double_out[i];
+        if (i == 0 && out_.rgb_double)
+          std::copy(d.begin(), d.begin() + len, out_.rgb_double + base);
+        if (user[i])
+          parallel_for(len, [&](std::size_t j0, std::size_t j1) {
+            for (std::size_t j = j0; j < j1; ++j) user[i][base + j] = static_cast<float>(d[j]);
+          });
+      }
+      if (!k.half_out[i].empty()) {
+        const std::vector<cl_half>& h = k.half_out[i];
+        parallel_for(len, [&](std::size_t j0, std::size_t j1) {
+          for (std::size_t j = j0; j < j1; ++j) user[i][base + j] = cl_half_to_float(h[j]);
+        });
+      }
+      if (!k.float_out[i].empty())
+        std::copy(k.float_out[i].begin(), k.float_out[i].begin() + len, user[i] + base);
+    }
+  }
+  staged_.clear();
+}
+
+}  // namespace clshade

@@ -1,0 +1,223 @@
+#include "validate.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include "clshade/errors.hpp"
+#include "parallel.hpp"
+
+namespace clshade {
+
+namespace {
+
+// Samples per block of the scan: small enough that a block's flags stay in L1, large enough
+// that the per-block bookkeeping costs nothing.
+constexpr std::size_t kBlock = 4096;
+
+bool finite_bits(float v) {
+  std::uint32_t b;
+  std::memcpy(&b, &v, 4);
+  return (b & 0x7f800000u) != 0x7f800000u;
+}
+
+// One slice's findings.
+struct SliceScan {
+  std::size_t nonfinite = 0;
+  std::size_t first_nonfinite = std::numeric_limits<std::size_t>::max();
+  std::size_t first_bad_material = std::numeric_limits<std::size_t>::max();
+  bool any = false;
+  float lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+};
+
+// Non-finite flags of samples [b, e) of a planar input, 1 where some coordinate is NaN or
+// infinite: a branch-free loop over the three arrays that the compiler vectorises.
+void planar_bad(const Vec3Input& v, std::size_t b, std::size_t e, std::uint8_t* bad) {
+  for (std::size_t i = b; i < e; ++i) {
+    std::uint32_t x, y, z;
+    std::memcpy(&x, v.x + i, 4);
+    std::memcpy(&y, v.y + i, 4);
+    std::memcpy(&z, v.z + i, 4);
+    const std::uint32_t m = 0x7f800000u;
+    bad[i - b] |= static_cast<std::uint8_t>(((x & m) == m) | ((y & m) == m) | ((z & m) == m));
+  }
+}
+
+void any_bad(const Vec3Input& v, std::size_t b, std::size_t e, std::uint8_t* bad) {
+  if (v.is_planar()) return planar_bad(v, b, e, bad);
+  for (std::size_t i = b; i < e; ++i) {
+    float p[3];
+    v.get(i, p);
+    bad[i - b] |=
+        static_cast<std::uint8_t>(!finite_bits(p[0]) || !finite_bits(p[1]) || !finite_bits(p[2]));
+  }
+}
+
+SliceScan scan_slice(const Samples& s, std::size_t b0, std::size_t b1, std::size_t materials,
+                     bool want_box) {
+  SliceScan r;
+  std::uint8_t bad[kBlock];
+  for (std::size_t b = b0; b < b1; b += kBlock) {
+    const std::size_t e = std::min(b1, b + kBlock);
+    std::fill(bad, bad + (e - b), std::uint8_t{0});
+    any_bad(s.positions, b, e, bad);
+    any_bad(s.normals, b, e, bad);
+    if (s.mask)
+      for (std::size_t i = b; i < e; ++i) bad[i - b] &= static_cast<std::uint8_t>(s.mask[i] != 0);
+    std::uint8_t any_bad_here = 0;
+    for (std::size_t i = 0; i < e - b; ++i) any_bad_here |= bad[i];
+    if (any_bad_here) {
+      for (std::size_t i = b; i < e; ++i) {
+        if (!bad[i - b]) continue;
+        if (r.nonfinite++ == 0) r.first_nonfinite = i;
+      }
+    }
+    // Material indices of shaded, finite samples (a rejected or zeroed sample's index does
+    // not matter).
+    if (s.has_materials() && r.first_bad_material == std::numeric_limits<std::size_t>::max()) {
+      std::uint32_t top = 0;
+      if (s.material_u32) {
+        for (std::size_t i = b; i < e; ++i) {
+          const bool shaded = !bad[i - b] && !(s.mask && s.mask[i] == 0);
+          top = std::max(top, shaded ? s.material_u32[i] : 0u);
+        }
+      } else {
+        for (std::size_t i = b; i < e; ++i) {
+          const bool shaded = !bad[i - b] && !(s.mask && s.mask[i] == 0);
+          top = std::max<std::uint32_t>(top, shaded ? s.material_u16[i] : 0u);
+        }
+      }
+      if (top >= materials) {
+        for (std::size_t i = b; i < e; ++i) {
+          if (bad[i - b] || (s.mask && s.mask[i] == 0)) continue;
+          if (s.material(i) >= materials) {
+            r.first_bad_material = i;
+            break;
+          }
+        }
+      }
+    }
+    if (want_box) {
+      for (std::size_t i = b; i < e; ++i) {
+        if (bad[i - b] || (s.mask && s.mask[i] == 0)) continue;
+        float p[3];
+        s.positions.get(i, p);
+        for (int k = 0; k < 3; ++k) {
+          r.lo[k] = r.any ? std::min(r.lo[k], p[k]) : p[k];
+          r.hi[k] = r.any ? std::max(r.hi[k], p[k]) : p[k];
+        }
+        r.any = true;
+      }
+    }
+  }
+  return r;
+}
+
+[[noreturn]] void mismatch(std::size_t n, const char* what, std::size_t m) {
+  throw InputError(std::string("sample arrays have mismatched lengths: positions ") +
+                   std::to_string(n) + ", " + what + " " + std::to_string(m));
+}
+
+std::string describe_nonfinite(const Samples& s, std::size_t i) {
+  float p[3], nn[3];
+  s.positions.get(i, p);
+  s.normals.get(i, nn);
+  const bool position_ok = finite_bits(p[0]) && finite_bits(p[1]) && finite_bits(p[2]);
+  const float* v = position_ok ? nn : p;
+  std::ostringstream os;
+  os << (position_ok ? "normal" : "position") << " (" << v[0] << ", " << v[1] << ", " << v[2]
+     << ")";
+  return os.str();
+}
+
+}  // namespace
+
+void check_options(const ShadeOptions& options, const Outputs& out, std::size_t n) {
+  if (out.rgb_double && options.precision != Precision::Reference)
+    throw InputError("Outputs::rgb_double needs precision 'reference'");
+  const double t = options.cull_threshold;
+  if (!std::isfinite(t))
+    throw InputError("cull threshold " + std::to_string(t) +
+                     " is not a finite number (a negative one turns culling off)");
+  if (t < 0) return;
+  const unsigned size = options.cull_tile_size ? options.cull_tile_size : 256u;
+  if (size < 16 || size > 4096 || (size & (size - 1)) != 0)
+    throw InputError("cull tile size " + std::to_string(size) +
+                     " is not a power of two in [16, 4096]");
+  if (options.image_width > 0 && n % options.image_width != 0)
+    throw InputError("image width " + std::to_string(options.image_width) +
+                     " does not divide the " + std::to_string(n) + " samples");
+}
+
+SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs& out,
+                            const ShadeOptions& options, bool want_box) {
+  SampleScan scan;
+  const std::size_t n = s.positions.count;
+  if (s.normals.count != n) mismatch(n, "normals", s.normals.count);
+  if (n == 0) return scan;
+  if (s.positions.empty() || s.normals.empty()) throw InputError("positions or normals are null");
+  if (s.material_u16 && s.material_u32)
+    throw InputError("give either 16-bit or 32-bit material indices, not both");
+  if (s.has_materials() && s.material_count != n) mismatch(n, "material indices", s.material_count);
+  if (s.mask && s.mask_count != n) mismatch(n, "mask", s.mask_count);
+  if (!out.rgb && !out.rgb_double) throw InputError("no output array (Outputs::rgb is null)");
+  if (out.size < n) mismatch(n, "outputs", out.size);
+
+  const std::size_t materials = scene.materials().size();
+  const std::size_t slices = std::max<std::size_t>(1, (n + kBlock - 1) / kBlock);
+  std::vector<SliceScan> parts(std::min<std::size_t>(slices, 64));
+  const std::size_t per = (slices + parts.size() - 1) / parts.size() * kBlock;
+  parallel_for(parts.size(), [&](std::size_t p0, std::size_t p1) {
+    for (std::size_t p = p0; p < p1; ++p) {
+      const std::size_t b = std::min(n, p * per), e = std::min(n, b + per);
+      parts[p] = scan_slice(s, b, e, materials, want_box);
+    }
+  });
+  std::size_t first_nonfinite = std::numeric_limits<std::size_t>::max();
+  std::size_t first_bad_material = std::numeric_limits<std::size_t>::max();
+  for (const SliceScan& r : parts) {
+    scan.nonfinite += r.nonfinite;
+    first_nonfinite = std::min(first_nonfinite, r.first_nonfinite);
+    first_bad_material = std::min(first_bad_material, r.first_bad_material);
+    if (r.any) {
+      for (int k = 0; k < 3; ++k) {
+        scan.lo[k] = scan.any ? std::min<double>(scan.lo[k], r.lo[k]) : r.lo[k];
+        scan.hi[k] = scan.any ? std::max<double>(scan.hi[k], r.hi[k]) : r.hi[k];
+      }
+      scan.any = true;
+    }
+  }
+  const bool zero_bad = options.nonfinite == NonFinitePolicy::ShadeAsZero;
+  if (scan.nonfinite && !zero_bad) {
+    throw InputError(std::to_string(scan.nonfinite) +
+                     " samples have non-finite positions or normals; the first is sample " +
+                     std::to_string(first_nonfinite) + " with " +
+                     describe_nonfinite(s, first_nonfinite));
+  }
+  if (first_bad_material != std::numeric_limits<std::size_t>::max()) {
+    throw InputError("sample " + std::to_string(first_bad_material) + ": material index " +
+                     std::to_string(s.material(first_bad_material)) + " is beyond the scene's " +
+                     std::to_string(materials) + " materials");
+  }
+  if (scan.nonfinite) {
+    // Rare: build the combined mask in a second pass.
+    scan.mask.assign(n, 1);
+    if (s.mask) std::copy(s.mask, s.mask + n, scan.mask.begin());
+    parallel_for(n, [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i) {
+        float p[3], nn[3];
+        s.positions.get(i, p);
+        s.normals.get(i, nn);
+        if (!finite_bits(p[0]) || !finite_bits(p[1]) || !finite_bits(p[2]) || !finite_bits(nn[0]) ||
+            !finite_bits(nn[1]) || !finite_bits(nn[2]))
+          scan.mask[i] = 0;
+      }
+    });
+  }
+  return scan;
+}
+
+}  // namespace clshade

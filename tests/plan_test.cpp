@@ -1,0 +1,137 @@
+// The kernel configuration a scene gets (host/lib/plan.cpp): its build options are the
+// program's identity, so they must change exactly when the compiled kernel would differ.
+#include "plan.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "clshade/clshade.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+Scene base_scene() {
+  std::mt19937 rng(51);
+  return test::random_scene(rng, {1, 3, 2, SpecularModel::Phong, false, 2});
+}
+
+std::string options_of(const Scene& scene, bool specialise = true) {
+  ShadeOptions o;
+  o.specialise = specialise;
+  return kernel_config(test::context().device(), o, scene, derive_lights(scene)).build_options();
+}
+
+TEST(Plan, SameSceneGivesTheSameOptionsString) {
+  EXPECT_EQ(options_of(base_scene()), options_of(base_scene()));
+}
+
+TEST(Plan, MovingOrRecolouringLightsKeepsTheOptions) {
+  Scene a = base_scene();
+  Light l = a.lights()[2];
+  l.attenuation = {1, 0.1f, 0.01f};
+  a.set_light(2, l);
+  Scene b = a;
+  l.position = {7, -3, 2};
+  l.color = {0.1f, 9, 3};
+  l.ambient = {0.2f, 0.2f, 0.2f};
+  l.attenuation = {2, 0.3f, 0.05f};  // other values, the same form
+  b.set_light(2, l);
+  b.set_eye({1, 2, 3});
+  EXPECT_EQ(options_of(a), options_of(b));
+}
+
+// Light counts are run-time values: a scene that gains or loses a light of a kind it already
+// has needs no new program.
+TEST(Plan, AddingOrRemovingALightOfAKindAlreadyPresentKeepsTheOptions) {
+  SceneDesc d = base_scene().desc();
+  const std::string base = options_of(Scene(d));
+  d.lights.push_back(d.lights[1]);
+  d.lights.push_back(d.lights[1]);
+  EXPECT_EQ(base, options_of(Scene(d)));
+}
+
+TEST(Plan, ChangingTheFeatureSetChangesTheOptions) {
+  const std::string base = options_of(base_scene());
+  auto changed = [&](auto edit) {
+    SceneDesc d = base_scene().desc();
+    edit(d);
+    return options_of(Scene(d));
+  };
+  EXPECT_NE(base, changed([](SceneDesc& d) { d.specular_model = SpecularModel::Blinn; }));
+  EXPECT_NE(base, changed([](SceneDesc& d) {
+              for (auto& m : d.materials) m.specular = {0, 0, 0};  // matte: no powers at all
+            }));
+  EXPECT_NE(base, changed([](SceneDesc& d) {
+              for (auto& l : d.lights) l.attenuation = {0, 0, 2};  // every light quadratic
+            }));
+  EXPECT_NE(base, changed([](SceneDesc& d) {
+              for (auto& l : d.lights) l.cutoff = 180;  // no cones
+            }));
+  EXPECT_NE(base, changed([](SceneDesc& d) {
+              for (auto& m : d.materials) m.shininess = std::round(m.shininess);  // integers
+            }));
+  EXPECT_NE(base, changed([](SceneDesc& d) {
+              for (auto& l : d.lights) l.ambient = {0, 0, 0};  // no light has an ambient colour
+            }));
+}
+
+TEST(Plan, OneIntegerShininessIsCompiledInAndOthersAreNot) {
+  SceneDesc d = base_scene().desc();
+  for (auto& m : d.materials) m.shininess = 32;
+  const std::string uniform = options_of(Scene(d));
+  EXPECT_NE(uniform.find("-DCLSHADE_POW=CLSHADE_POW_UNIFORM -DCLSHADE_SHININESS=32u"),
+            std::string::npos)
+      << uniform;
+  d.materials[1].shininess = 16;
+  const std::string integer = options_of(Scene(d));
+  EXPECT_NE(integer.find("-DCLSHADE_POW=CLSHADE_POW_INTEGER"), std::string::npos) << integer;
+  EXPECT_EQ(integer.find("CLSHADE_SHININESS"), std::string::npos) << integer;
+  // A material without a specular colour does not count.
+  d.materials[1].specular = {0, 0, 0};
+  EXPECT_EQ(options_of(Scene(d)), uniform);
+}
+
+TEST(Plan, MatteSceneWithOneSunHasNoSpecularAndOneGroup) {
+  SceneDesc d;
+  Material m;
+  m.name = "matte";
+  m.diffuse = {0.5f, 0.5f, 0.5f};
+  m.shininess = 17.3f;  // irrelevant without a specular colour
+  d.materials = {m};
+  Light sun;
+  sun.type = LightType::Directional;
+  sun.direction = {0, -1, 0};
+  d.lights = {sun};
+  const std::string options = options_of(Scene(d));
+  EXPECT_NE(options.find("CLSHADE_SPEC=CLSHADE_SPEC_NONE"), std::string::npos) << options;
+  EXPECT_NE(options.find("-DCLSHADE_GROUP_COUNT=1u"), std::string::npos) << options;
+  EXPECT_NE(options.find("X(0u,CLSHADE_LIGHT_DIRECTIONAL,"), std::string::npos) << options;
+  EXPECT_EQ(options.find("CLSHADE_LIGHT_POSITIONAL"), std::string::npos) << options;
+}
+
+TEST(Plan, TheGenericKernelHasNoSceneOptions) {
+  const std::string generic = options_of(base_scene(), false);
+  EXPECT_EQ(generic.find("CLSHADE_SPECIALISED"), std::string::npos) << generic;
+  SceneDesc d = base_scene().desc();
+  d.specular_model = SpecularModel::Blinn;
+  d.lights.resize(1);
+  EXPECT_EQ(options_of(Scene(d), false), generic);
+}
+
+TEST(Plan, BadWidthsAndPrecisionCombinationsAreRejected) {
+  const Scene scene = base_scene();
+  const LightModel lights = derive_lights(scene);
+  ShadeOptions o;
+  o.vector_width = 3;
+  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+  o.vector_width = 0;
+  o.precision = Precision::Reference;
+  o.half_storage = true;
+  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+}
+
+}  // namespace
+}  // namespace clshade

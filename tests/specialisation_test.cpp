@@ -1,0 +1,107 @@
+// The specialised kernel against the generic one: the same light order, the same arithmetic per
+// light and the same power path per work-item (kernels/model.cl), so the same bits, in every
+// precision, shape and storage. An image sequence does not change when the program does.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "clshade/clshade.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+// Random scenes across the feature combinations: each light kind alone and mixed, every
+// attenuation form, ranges, the three specular cases, integer (one or several) and non-integer
+// shininess, one material or a table, ambient light colours or none.
+Scene combination_scene(int combo, std::mt19937& rng, int* materials) {
+  const Vec3 forms[] = {{1, 0, 0}, {2, 0, 0}, {0.5f, 0.3f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}};
+  const int kinds = combo % 7 + 1;  // bit 0 directional, bit 1 point, bit 2 spot
+  test::SceneRecipe r;
+  r.directional = (kinds & 1) ? 2 : 0;
+  r.point = (kinds & 2) ? 3 : 0;
+  r.spot = (kinds & 4) ? 3 : 0;
+  r.model = (combo % 2) ? SpecularModel::Blinn : SpecularModel::Phong;
+  r.materials = (combo % 3 == 0) ? 1 : 4;
+  *materials = r.materials > 1 ? r.materials : 0;
+  SceneDesc d = test::random_scene(rng, r).desc();
+  for (std::size_t i = 0; i < d.lights.size(); ++i) {
+    d.lights[i].attenuation = forms[(combo + i) % 5];
+    if (combo % 6 == 5 && d.lights[i].type != LightType::Directional) d.lights[i].range = 2.5f;
+    if (combo % 4 == 3) d.lights[i].ambient = {0, 0, 0};
+  }
+  const int power = combo % 4;  // 0: one integer, 1: several integers, 2 and 3: any
+  for (std::size_t k = 0; k < d.materials.size(); ++k) {
+    Material& m = d.materials[k];
+    if (power == 0) m.shininess = 24;
+    if (power == 1) m.shininess = std::round(m.shininess);
+    if (combo % 5 == 4) m.specular = {0, 0, 0};  // matte
+  }
+  if (power == 0 && d.materials.size() > 1) d.materials[1].specular = {0, 0, 0};
+  return Scene(d);
+}
+
+struct Mode {
+  Precision precision;
+  KernelShape shape;
+  bool half;
+};
+
+void expect_identical(int combo, const Mode& mode) {
+  Shader shader(test::context());
+  std::mt19937 rng(52 + combo);
+  int materials = 0;
+  const Scene scene = combination_scene(combo, rng, &materials);
+  // 517: the vector kernel's last work-item is short.
+  SampleBuffer s = test::random_samples(rng, 517, materials);
+  const std::size_t n = s.size();
+  std::vector<float> spec(3 * n, -1.0f), gen(3 * n, -2.0f), spec_d(3 * n), gen_d(3 * n);
+  std::vector<float> spec_s(3 * n), gen_s(3 * n);
+  ShadeOptions o;
+  o.precision = mode.precision;
+  o.shape = mode.shape;
+  o.half_storage = mode.half;
+  Outputs out;
+  out.size = n;
+  out.rgb = spec.data();
+  out.diffuse = spec_d.data();
+  out.specular = spec_s.data();
+  shader.shade(scene, s.view(), out, o);
+  o.specialise = false;
+  out.rgb = gen.data();
+  out.diffuse = gen_d.data();
+  out.specular = gen_s.data();
+  shader.shade(scene, s.view(), out, o);
+  for (const auto& [a, b, what] : {std::tuple{&spec, &gen, "rgb"},
+                                   {&spec_d, &gen_d, "diffuse"},
+                                   {&spec_s, &gen_s, "specular"}}) {
+    std::size_t differ = 0, first = 0;
+    for (std::size_t k = 0; k < 3 * n; ++k) {
+      if (std::memcmp(&(*a)[k], &(*b)[k], sizeof(float)) != 0 && differ++ == 0) first = k;
+    }
+    EXPECT_EQ(differ, 0u) << "combination " << combo << " " << to_string(mode.precision) << " "
+                          << to_string(mode.shape) << (mode.half ? " half" : "") << ": " << what
+                          << " differs in " << differ << " values, first at " << first
+                          << ": specialised " << (*a)[first] << ", generic " << (*b)[first];
+  }
+}
+
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsOnEveryFeatureCombination) {
+  for (int combo = 0; combo < 24; ++combo)
+    expect_identical(combo, {Precision::Precise, KernelShape::Vector, false});
+}
+
+// Every precision, shape and storage, on a few combinations (each is a program of its own).
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsInEveryMode) {
+  for (Precision p : {Precision::Reference, Precision::Precise, Precision::Fast})
+    for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
+      for (bool half : {false, true}) {
+        if (half && p == Precision::Reference) continue;
+        for (int combo : {5, 10}) expect_identical(combo, {p, shape, half});
+      }
+}
+
+}  // namespace
+}  // namespace clshade
