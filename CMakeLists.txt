@@ -52,6 +52,7 @@ add_library(clshade
   host/lib/shade_path.cpp
   host/lib/cull_path.cpp
   host/lib/shader.cpp
+  host/lib/interop.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp
   host/lib/gbuffer_exr.cpp

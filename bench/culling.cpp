@@ -16,6 +16,7 @@
 #include "cull_compare.hpp"
 #include "list_build.hpp"
 #include "machine.hpp"
+#include "measure.hpp"
 #include "report.hpp"
 #include "timing.hpp"
 
@@ -257,8 +258,7 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
     const Samples probe = im.rows((im.height - rows) / 2, rows);
     std::vector<float> out(3 * probe.size());
     Outputs o;
-    o.rgb = out.data();
-    o.size = probe.size();
+    o.rgb = out;
     shader.shade(*g.scene, probe, o, unculled.options);
     for (const Runs& c : culled) shader.shade(*g.scene, probe, o, c.options);
   }
@@ -283,14 +283,11 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
   }
   std::vector<float> shaded_only_rgb(3 * shaded_only.size());
   Outputs so;
-  so.rgb = shaded_only_rgb.data();
-  so.size = shaded_only.size();
+  so.rgb = shaded_only_rgb;
   std::vector<float> unculled_rgb(3 * n), culled_rgb(3 * n);
   Outputs uo, co;
-  uo.rgb = unculled_rgb.data();
-  uo.size = n;
-  co.rgb = culled_rgb.data();
-  co.size = n;
+  uo.rgb = unculled_rgb;
+  co.rgb = culled_rgb;
   const double p = largest_exponent(*g.scene);
   std::vector<CullDiff> diffs(culled.size());
   const int rounds = opt.warmup + opt.repetitions;
@@ -303,7 +300,7 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
       progress.step(label + " " + name + what);
       r.last = shader.shade(*g.scene, in, o, r.options);
       if (!timed) return;
-      r.kernel.push_back(r.last.kernel_seconds);
+      r.kernel.push_back(kernel_seconds(r.last));
       r.total.push_back(r.last.total_seconds);
       r.cull.push_back(r.last.cull_seconds);
     };

@@ -2,6 +2,7 @@
 // against the device's own roofline on one seeded workload. See docs/PERFORMANCE.md.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -90,6 +91,41 @@ std::vector<Target> evaluate_targets(const std::vector<Result>& rows, const Opti
                          : "one directional light: precise >= 60% of stream BW "
                            "(needs --lights directional=1)",
                      bw_share, 60.0, "%"));
+
+  // Against the peers a performance-minded user would write instead, measured in the same
+  // rounds (docs/PERFORMANCE.md). An integer shininess is compared with the peers' repeated
+  // squaring, any other with Halide's pow. On the bench scene's light mix, any exponent.
+  const bool same_mix = opt.lights.point == defaults.lights.point &&
+                        opt.lights.spot == defaults.lights.spot &&
+                        opt.lights.directional == defaults.lights.directional &&
+                        opt.specular_model == defaults.specular_model;
+  const bool integer = opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
+  auto on_mix = [&](std::optional<double> v) { return same_mix ? v : std::optional<double>{}; };
+  if (integer) {
+    std::optional<double> best_peer;
+    for (const char* name : {"Halide squaring", "Dr.Jit squaring"}) {
+      const std::optional<double> r = rate(find_row(rows, name));
+      if (r && (!best_peer || *r > *best_peer)) best_peer = r;
+    }
+    t.push_back(target("precise_vs_squaring_peers",
+                       "integer shininess: precise >= 1.25x the faster of Halide's and Dr.Jit's "
+                       "squaring peers",
+                       on_mix(ratio(rate(precise), best_peer)), 1.25, "x"));
+    t.push_back(target("fast_vs_precise_integer", "integer shininess: fast >= 1.3x precise",
+                       on_mix(ratio(rate(fast), rate(precise))), 1.3, "x"));
+  } else {
+    t.push_back(
+        target("precise_vs_halide_pow", "non-integer shininess: precise >= 1.25x Halide's pow peer",
+               on_mix(ratio(rate(precise), rate(find_row(rows, "Halide pow")))), 1.25, "x"));
+    t.push_back(target("fast_vs_precise_pow", "non-integer shininess: fast >= 1.6x precise",
+                       on_mix(ratio(rate(fast), rate(precise))), 1.6, "x"));
+  }
+  std::optional<double> e2e;
+  if (precise && precise->kernel && precise->end_to_end && precise->end_to_end->median > 0)
+    e2e = precise->kernel->median / precise->end_to_end->median;
+  t.push_back(target("precise_end_to_end_vs_kernel",
+                     "precise: a whole Shader::shade call >= 0.85x the kernel-time rate",
+                     on_mix(e2e), 0.85, "x"));
   return t;
 }
 
@@ -197,6 +233,16 @@ int run(const Options& opt, const std::string& cmdline) {
 
   std::vector<Result> rows;
   for (const Slot& slot : slots) rows.push_back(slot.ok ? slot.m->result() : slot.failed);
+  // What fast can and cannot save at this exponent, said where the figures are.
+  const bool integer_shininess =
+      opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
+  for (Result& r : rows) {
+    if (r.kind != "clshade" || r.precision != "fast" || !integer_shininess) continue;
+    r.notes.push_back(
+        "at an integer shininess every mode raises x to it by the same exact repeated squaring; "
+        "fast differs from precise only in the attenuation's reciprocal (the estimate without "
+        "its Newton step), so it cannot be much faster than precise here");
+  }
   // Half storage that changes no output bit is not in effect.
   for (const auto& [half, full] :
        {std::pair<std::string, std::string>{"precise+half", "precise"}, {"fast+half", "fast"}}) {

@@ -22,6 +22,10 @@
 
 namespace clshade::bench {
 
+// The kernel time of a call. The bench's Contexts are clshade's own, whose queues profile; a
+// call without it would make every throughput figure meaningless, so it is an error.
+double kernel_seconds(const ShadeStats& stats);
+
 // Output arrays shared by all measurements: each checks its accuracy right after its last run,
 // before the next one overwrites them, so memory stays flat with the number of modes.
 struct SharedOutputs {

@@ -9,6 +9,12 @@
 #include "opencl_util.hpp"
 
 namespace clshade::bench {
+
+double kernel_seconds(const ShadeStats& stats) {
+  if (!stats.kernel_seconds)
+    throw Error("the device reported no kernel time (its queue cannot profile)");
+  return *stats.kernel_seconds;
+}
 namespace {
 
 // Enough samples for every kernel of the program to run, few enough to cost nothing: the
@@ -52,11 +58,10 @@ class ClshadeMeasurement : public Measurement {
     std::vector<float> probe_f(3 * n_probe);
     std::vector<double> probe_d(3 * n_probe);
     Outputs probe;
-    probe.size = n_probe;
     if (dbl_)
-      probe.rgb_double = probe_d.data();
+      probe.rgb_double = probe_d;
     else
-      probe.rgb = probe_f.data();
+      probe.rgb = probe_f;
     const Samples probe_samples = w_.samples.view(0, n_probe);
 
     if (primary_) {
@@ -101,7 +106,7 @@ class ClshadeMeasurement : public Measurement {
       }
       if (timed) {
         cull_.push_back(s.cull_seconds);
-        unculled_kernel_.push_back(u.kernel_seconds);
+        unculled_kernel_.push_back(kernel_seconds(u));
         unculled_total_.push_back(u.total_seconds);
       }
       CullFigures& c = r_.cull.emplace();
@@ -112,14 +117,14 @@ class ClshadeMeasurement : public Measurement {
       c.unculled_mean_lights = u.mean_lights;
       if (last) {
         const std::size_t values = 3 * n;
-        c.diff = dbl_ ? compare_culled(out.rgb_double, uout.rgb_double, values, c.threshold,
+        c.diff = dbl_ ? compare_culled(out.rgb_double.data, uout.rgb_double.data, values, c.threshold,
                                        options_.precision, false, exponent_)
-                      : compare_culled(out.rgb, uout.rgb, values, c.threshold, options_.precision,
+                      : compare_culled(out.rgb.data, uout.rgb.data, values, c.threshold, options_.precision,
                                        options_.half_storage, exponent_);
       }
     }
     if (timed) {
-      kernel_.push_back(s.kernel_seconds);
+      kernel_.push_back(kernel_seconds(s));
       total_.push_back(s.total_seconds);
     }
     if (!last) return;
@@ -163,13 +168,12 @@ class ClshadeMeasurement : public Measurement {
   Outputs outputs(std::vector<float>& f, std::vector<double>& d) const {
     const std::size_t n = w_.samples.count;
     Outputs out;
-    out.size = n;
     if (dbl_) {
       d.resize(std::max(d.size(), 3 * n));
-      out.rgb_double = d.data();
+      out.rgb_double = d;
     } else {
       f.resize(std::max(f.size(), 3 * n));
-      out.rgb = f.data();
+      out.rgb = f;
     }
     return out;
   }

@@ -8,16 +8,29 @@
 namespace clshade::bench {
 namespace {
 
-// Must match roofline.cl: 16 independent chains per work-item.
-constexpr int kChains = 16;
 // Long enough per run that launch overhead and timer resolution vanish.
 constexpr double kTargetSeconds = 0.1;
 // Per array; with source and destination that is more than the L3 this machine reports, so
 // the copy streams from memory.
 constexpr std::size_t kStreamBytes = std::size_t{256} << 20;
 
-const char* const kFp32Name = "roofline fp32 FMA (float16, 16 chains)";
-const char* const kFp64Name = "roofline fp64 FMA (double8, 16 chains)";
+const char* const kFp32Prefix = "roofline fp32 FMA";
+const char* const kFp64Prefix = "roofline fp64 FMA";
+
+// The chains and vector width that fill the device's vector registers without spilling: the
+// native width, and as many chains as the registers hold with four to spare for the constants
+// (16 registers below AVX-512's native width of 16 floats, 32 from it on). On AVX2 that is
+// float8 x 12 chains; 16 chains of float16 needed 32 registers there and spilled.
+struct ChainShape {
+  int lanes, chains;
+};
+ChainShape chain_shape(const DeviceInfo& dev, bool fp64) {
+  int native = static_cast<int>(std::max(dev.native_vector_width_float, 1u));
+  native = std::clamp(native, 4, 16);
+  const int registers = native >= 16 ? 32 : 16;
+  const int lanes = fp64 ? std::max(2, native / 2) : native;
+  return ChainShape{lanes, registers - 4};
+}
 
 // Roofline rows need no accuracy and no sample count; they carry their own rate.
 class RooflineMeasurement : public Measurement {
@@ -60,12 +73,17 @@ class RooflineMeasurement : public Measurement {
 template <typename Real>
 class FmaMeasurement : public RooflineMeasurement {
  public:
-  FmaMeasurement(Context& context, const char* name, const char* kernel, const char* options,
-                 int lanes)
-      : RooflineMeasurement(context), kernel_name_(kernel), options_(options), lanes_(lanes) {
-    r_.name = name;
-    r_.precision = sizeof(Real) == 8 ? "double" : "float";
-    r_.double_math = sizeof(Real) == 8;
+  FmaMeasurement(Context& context, const ChainShape& shape)
+      : RooflineMeasurement(context), shape_(shape) {
+    const bool fp64 = sizeof(Real) == 8;
+    const std::string type = std::string(fp64 ? "double" : "float") + std::to_string(shape.lanes);
+    r_.name = std::string(fp64 ? kFp64Prefix : kFp32Prefix) + " (" + type + ", " +
+              std::to_string(shape.chains) + " chains)";
+    r_.precision = fp64 ? "double" : "float";
+    r_.double_math = fp64;
+    options_ = "-cl-std=CL1.2 -DROOFLINE_REAL=" + std::string(fp64 ? "double" : "float") +
+               " -DROOFLINE_REALV=" + type + " -DROOFLINE_CHAINS=" + std::to_string(shape.chains);
+    if (fp64) options_ += " -DROOFLINE_FP64";
     // Eight work-items per group and 16 groups per compute unit keep every core busy and
     // balanced; each work-item already fills the SIMD width with its vector type.
     global_ = std::max(1u, context.device().compute_units) * 16 * 8;
@@ -74,10 +92,10 @@ class FmaMeasurement : public RooflineMeasurement {
   void prepare() override {
     cl_checked([&] {
       double build = 0.0;
-      program_ = build_program(cl_, bench_kernel_source("roofline.cl"), options_, &build);
+      program_ = build_program(cl_, bench_kernel_source("roofline.cl"), options_.c_str(), &build);
       r_.build_seconds_cold = build;
-      kernel_ = cl::Kernel(program_, kernel_name_);
-      out_ = cl::Buffer(cl_.context, CL_MEM_WRITE_ONLY, global_ * lanes_ * sizeof(Real));
+      kernel_ = cl::Kernel(program_, "fma_chains");
+      out_ = cl::Buffer(cl_.context, CL_MEM_WRITE_ONLY, global_ * shape_.lanes * sizeof(Real));
       // PoCL compiles the work-group function at the first launch: keep that out of the
       // calibration.
       iterations_ = 1;
@@ -87,10 +105,12 @@ class FmaMeasurement : public RooflineMeasurement {
       iterations_ = static_cast<int>(
           std::clamp(iterations_ * kTargetSeconds / std::max(t, 1e-6), 64.0, 4194304.0));
     });
-    flops_ = 2.0 * kChains * lanes_ * static_cast<double>(global_) * iterations_;
+    flops_ = 2.0 * shape_.chains * shape_.lanes * static_cast<double>(global_) * iterations_;
     r_.notes.push_back(std::to_string(global_) + " work-items x " + std::to_string(iterations_) +
-                       " iterations x " + std::to_string(kChains) + " chains x " +
-                       std::to_string(lanes_) + " lanes; 2 flops per FMA lane");
+                       " iterations x " + std::to_string(shape_.chains) + " chains x " +
+                       std::to_string(shape_.lanes) +
+                       " lanes; 2 flops per FMA lane; chains and width chosen to fill the "
+                       "device's vector registers without spilling");
   }
 
  private:
@@ -102,9 +122,8 @@ class FmaMeasurement : public RooflineMeasurement {
     return enqueue(kernel_, global_, cl::NDRange(8));
   }
 
-  const char* kernel_name_;
-  const char* options_;
-  int lanes_;
+  ChainShape shape_;
+  std::string options_;
   std::size_t global_;
   int iterations_ = 1;
   cl::Program program_;
@@ -166,12 +185,10 @@ double Roofline::bound_sample_lights_per_s(double flops_per_sample_light,
 
 std::vector<std::unique_ptr<Measurement>> make_roofline_measurements(Context& context) {
   std::vector<std::unique_ptr<Measurement>> out;
-  out.push_back(std::make_unique<FmaMeasurement<cl_float>>(context, kFp32Name, "fma_float16",
-                                                           "-cl-std=CL1.2", 16));
-  if (context.device().has_fp64) {
-    out.push_back(std::make_unique<FmaMeasurement<cl_double>>(context, kFp64Name, "fma_double8",
-                                                              "-cl-std=CL1.2 -DROOFLINE_FP64", 8));
-  }
+  const DeviceInfo& dev = context.device();
+  out.push_back(std::make_unique<FmaMeasurement<cl_float>>(context, chain_shape(dev, false)));
+  if (dev.has_fp64)
+    out.push_back(std::make_unique<FmaMeasurement<cl_double>>(context, chain_shape(dev, true)));
   out.push_back(std::make_unique<StreamMeasurement>(context));
   return out;
 }
@@ -180,8 +197,10 @@ Roofline roofline_from(const std::vector<Result>& rows) {
   Roofline roof;
   for (const Result& r : rows) {
     if (r.kind != "roofline" || !r.error.empty()) continue;
-    if (r.name == kFp32Name && r.gflops_per_s) roof.fp32_flops_per_s = *r.gflops_per_s * 1e9;
-    if (r.name == kFp64Name && r.gflops_per_s) roof.fp64_flops_per_s = *r.gflops_per_s * 1e9;
+    if (r.name.rfind(kFp32Prefix, 0) == 0 && r.gflops_per_s)
+      roof.fp32_flops_per_s = *r.gflops_per_s * 1e9;
+    if (r.name.rfind(kFp64Prefix, 0) == 0 && r.gflops_per_s)
+      roof.fp64_flops_per_s = *r.gflops_per_s * 1e9;
     if (r.gbytes_per_s) roof.stream_bytes_per_s = *r.gbytes_per_s * 1e9;
   }
   return roof;

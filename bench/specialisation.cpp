@@ -13,11 +13,11 @@
 #include <thread>
 #include <vector>
 
-#include "../host/lib/disk_cache.hpp"  // populating the cache as `clshade warm` does; counters
 #include "../host/lib/plan.hpp"        // the build options each family's kernel gets
 #include "accuracy.hpp"
 #include "bench_scene.hpp"
 #include "clshade/clshade.hpp"
+#include "clshade/program_cache.hpp"
 #include "cost_model.hpp"
 #include "machine.hpp"
 #include "measure.hpp"
@@ -169,11 +169,10 @@ class Probe {
         samples_(samples.view(0, n_)),
         f_(dbl ? 0 : 3 * n_),
         d_(dbl ? 3 * n_ : 0) {
-    out_.size = n_;
     if (dbl)
-      out_.rgb_double = d_.data();
+      out_.rgb_double = d_;
     else
-      out_.rgb = f_.data();
+      out_.rgb = f_;
   }
   // The wall time of one shade of the probe.
   double shade(Shader& shader, const Scene& scene, const ShadeOptions& o) const {
@@ -201,20 +200,15 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   BuildTimes t;
   ShadeOptions cold = o;
   cold.build_nonce = random_nonce();
-  const disk_cache::Counters c0 = disk_cache::counters();
-  t.cold = shader.prepare(scene, cold);
-  if (disk_cache::counters().builds == c0.builds)
+  const ProgramCacheCounters c0 = program_cache_counters();
+  t.cold = shader.prepare(scene, cold).seconds;
+  if (program_cache_counters().builds == c0.builds)
     t.notes.push_back("the build_nonce build was not a build: build_seconds_cold is a cache hit");
   t.cold_first_dispatch = probe.first_dispatch_extra(shader, scene, cold);
 
-  // Populated the way `clshade warm` does it: the entry is written after the first dispatch,
-  // so it holds what the driver compiled there too.
-  {
-    disk_cache::DeferStores defer;
-    shader.prepare(scene, o);
-  }
-  probe.shade(shader, scene, o);
-  disk_cache::store_missing(shader.context());
+  // Populated the way `clshade warm` does it: prepare launches the kernels before it stores
+  // the program, so the entry holds what the driver compiled there too.
+  shader.prepare(scene, o);
 
   // A load takes milliseconds, so one preemption on a shared machine would decide it: the
   // median over several fresh Contexts, with the slowest kept too.
@@ -222,9 +216,9 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   for (int i = 0; i < kWarmLoads; ++i) {
     Context fresh(device);
     Shader fresh_shader(fresh);
-    const disk_cache::Counters c1 = disk_cache::counters();
-    loads.push_back(fresh_shader.prepare(scene, o));
-    const disk_cache::Counters c2 = disk_cache::counters();
+    const ProgramCacheCounters c1 = program_cache_counters();
+    loads.push_back(fresh_shader.prepare(scene, o).seconds);
+    const ProgramCacheCounters c2 = program_cache_counters();
     if (c2.disk_loads == c1.disk_loads && i == 0)
       t.notes.push_back(c2.builds > c1.builds
                             ? "the fresh Context built the program instead of loading it from "
@@ -239,9 +233,9 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   std::vector<double> hits;
   for (int i = 0; i < kMemoryHitCalls; ++i) {
     const auto t0 = std::chrono::steady_clock::now();
-    const double reported = shader.prepare(scene, o);
+    const PrepareStats reported = shader.prepare(scene, o);
     hits.push_back(seconds_since(t0));
-    if (reported != 0.0 && i == 0)
+    if (reported.source != PrepareStats::Source::Memory && i == 0)
       t.notes.push_back("Shader::prepare on a program already in the Context reported a build");
   }
   t.memory = Summary::of(hits).median;
@@ -264,19 +258,18 @@ class FrameRuns {
   void run(bool timed, bool last, Result& r) {
     const std::size_t n = samples_.count;
     Outputs out;
-    out.size = n;
     std::vector<float>& f = outputs_.rgb_float;
     std::vector<double>& d = outputs_.rgb_double;
     if (dbl_) {
       d.resize(std::max(d.size(), 3 * n));
-      out.rgb_double = d.data();
+      out.rgb_double = d;
     } else {
       f.resize(std::max(f.size(), 3 * n));
-      out.rgb = f.data();
+      out.rgb = f;
     }
     const ShadeStats s = shader_.shade(scene_, samples_.view(), out, options_);
     if (timed) {
-      kernel_.push_back(s.kernel_seconds);
+      kernel_.push_back(kernel_seconds(s));
       total_.push_back(s.total_seconds);
     }
     if (!last) return;

@@ -31,6 +31,12 @@ typedef clshade_material_f32 material_t;
 typedef clshade_frame_f32 frame_t;
 #endif
 
+#ifdef CLSHADE_REAL_IS_DOUBLE
+#define LANE_INT long /* the element of a lane mask: the size of REAL */
+#else
+#define LANE_INT int
+#endif
+
 #if W == 1
 #define realv REAL
 #ifdef CLSHADE_REAL_IS_DOUBLE
@@ -48,6 +54,7 @@ typedef clshade_frame_f32 frame_t;
 #define STOREV(v, ptr) ((ptr)[0] = (v))
 #define ANY(cond) (cond)
 #define LANE0(v) (v)
+#define AND_NOT(mask, off) ((mask) && !(off)) /* scalar comparisons give 0 or 1 */
 /* Scalar comparisons give 0 or 1; vector ones 0 or -1. Masks are used only through select. */
 #else
 #define realv CLSHADE_CAT(REAL, W)
@@ -66,6 +73,7 @@ typedef clshade_frame_f32 frame_t;
 #define STOREV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
 #define ANY(cond) any(cond)
 #define LANE0(v) ((v).s0)
+#define AND_NOT(mask, off) ((mask) & ~(off)) /* vector comparisons give 0 or -1 */
 #endif
 
 #define AS_INTV(x) CLSHADE_CAT(as_, intv)(x)

@@ -46,6 +46,18 @@ typedef std::uint64_t clshade_u64;
 #define CLSHADE_FLAG_SPECULAR 2u /* some material has a specular colour */
 #define CLSHADE_FLAG_BLINN 4u    /* Blinn-Phong rather than Phong */
 #define CLSHADE_FLAG_AMBIENT 8u  /* some light has an ambient colour of its own */
+/* Samples that stay on the device are checked there (validate_samples): with REJECT, nothing is
+ * shaded when some sample is NaN or infinite; with ZERO, those samples are shaded as 0. Host
+ * samples are checked on the host, and these flags are not set. */
+#define CLSHADE_FLAG_REJECT_NONFINITE 16u
+#define CLSHADE_FLAG_ZERO_NONFINITE 32u
+
+/* The state buffer the kernels share within one call: counts, then the work-items `shade` left
+ * to `shade_general`. */
+#define CLSHADE_STATE_GENERAL 0u         /* work-items listed from CLSHADE_STATE_LIST on */
+#define CLSHADE_STATE_NONFINITE 1u       /* shaded samples with a NaN or infinite input */
+#define CLSHADE_STATE_FIRST_NONFINITE 2u /* the first of them (0xffffffff: none) */
+#define CLSHADE_STATE_LIST 3u
 
 /* Light groups: lights of one kind, attenuation form, cone and range, packed next to each other
  * (host/lib/light_model.cpp orders them). At most this many groups exist. */
@@ -108,8 +120,9 @@ CLSHADE_DEFINE_FRAME(clshade_frame_f64, double);
 /* The integer values of one dispatch, passed by value. Group g of the packed lights is
  * [group_start[g], group_start[g + 1]). With culling (tile_shift > 0) the samples come in tiles
  * of 2^tile_shift and tile t evaluates, for group g, the lights
- * tile_lights[tile_starts[t (group_count + 1) + g] .. tile_starts[t (group_count + 1) + g + 1]);
- * tile_base is the dispatch's first sample in the tile order. */
+ * tile_lights[tile_starts[t (group_count + 1) + g] .. tile_starts[t (group_count + 1) + g + 1]).
+ * tile_base is the index of the dispatch's first sample among the call's (in tile order when
+ * culling). */
 typedef struct {
   clshade_u64 count;
   clshade_u64 tile_base;

@@ -55,6 +55,27 @@
 #include "model.cl"
 
 /* Interleaved RGB of the work-item's samples, converted to the storage type first. */
+#if (W == 8 || W == 16) && !defined(CLSHADE_HALF_STORAGE) && !defined(CLSHADE_REAL_IS_DOUBLE)
+/* Eight samples' r, g, b as 24 interleaved floats, by shuffles and three vector stores. */
+CLSHADE_INLINE void store_rgb8(__global float* restrict o, const float8 r, const float8 g,
+                               const float8 b) {
+  const float8 t0 = shuffle2(r, g, (uint8)(0, 8, 0, 1, 9, 0, 2, 10));
+  const float8 t1 = shuffle2(r, g, (uint8)(0, 3, 11, 0, 4, 12, 0, 5));
+  const float8 t2 = shuffle2(r, g, (uint8)(13, 0, 6, 14, 0, 7, 15, 0));
+  vstore8(shuffle2(t0, b, (uint8)(0, 1, 8, 3, 4, 9, 6, 7)), 0, o);
+  vstore8(shuffle2(t1, b, (uint8)(10, 1, 2, 11, 4, 5, 12, 7)), 0, o + 8);
+  vstore8(shuffle2(t2, b, (uint8)(0, 13, 2, 3, 14, 5, 6, 15)), 0, o + 16);
+}
+
+CLSHADE_INLINE void store_rgb(__global float* restrict out, const ulong s, const rgbv c) {
+#if W == 8
+  store_rgb8(out + 3 * s, c.r, c.g, c.b);
+#else
+  store_rgb8(out + 3 * s, c.r.lo, c.g.lo, c.b.lo);
+  store_rgb8(out + 3 * s + 24, c.r.hi, c.g.hi, c.b.hi);
+#endif
+}
+#else
 CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const rgbv c) {
   OUT_T r[W], g[W], b[W];
   STOREV(TO_OUT(c.r), r);
@@ -67,6 +88,7 @@ CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const
     o[3 * j + 2] = b[j];
   }
 }
+#endif
 
 #ifdef CLSHADE_SPECIALISED
 #define SPEC_OF(flags) CLSHADE_SPEC
@@ -136,35 +158,68 @@ CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
 #define MODE_GENERAL 1
 #define MODE_ROBUST 2
 
+/* 1 in the lanes whose position or normal is NaN or infinite (the exponent all ones). */
+CLSHADE_INLINE intv nonfinite_lanes(const IN_LANES a, const IN_LANES b, const IN_LANES c) {
+#ifdef CLSHADE_HALF_STORAGE
+  const uintv m = 0x7c00u;
+  return ((CONVERT_UINTV(a) & m) == m) | ((CONVERT_UINTV(b) & m) == m) |
+         ((CONVERT_UINTV(c) & m) == m);
+#else
+  const uint32v m = 0x7f800000u;
+  return CLSHADE_CAT(convert_, intv)(((CLSHADE_CAT(as_, uint32v)(a) & m) == m) |
+                                      ((CLSHADE_CAT(as_, uint32v)(b) & m) == m) |
+                                      ((CLSHADE_CAT(as_, uint32v)(c) & m) == m));
+#endif
+}
+
 /* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
-CLSHADE_INLINE int shade_samples(
-    const clshade_dispatch* args, const frame_t* frame_ptr, __global const IN_T* restrict px,
-    __global const IN_T* restrict py, __global const IN_T* restrict pz,
-    __global const IN_T* restrict nx_in, __global const IN_T* restrict ny_in,
-    __global const IN_T* restrict nz_in, __global const uint* restrict material_u32,
-    __global const ushort* restrict material_u16, __global const uchar* restrict mask,
-    __global const material_t* restrict materials, __global const light_t* restrict lights,
-    __global const uint* restrict tile_starts, __global const uint* restrict tile_lights,
-    __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
-    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular, const ulong s,
-    const int mode) {
+CLSHADE_INLINE int shade_samples(const clshade_dispatch* args, const frame_t* frame_ptr,
+                                 __global const IN_T* restrict px, __global const IN_T* restrict py,
+                                 __global const IN_T* restrict pz,
+                                 __global const IN_T* restrict nx_in,
+                                 __global const IN_T* restrict ny_in,
+                                 __global const IN_T* restrict nz_in,
+                                 __global const uint* restrict material_u32,
+                                 __global const ushort* restrict material_u16,
+                                 __global const uchar* restrict mask,
+                                 __global const material_t* restrict materials,
+                                 __global const light_t* restrict lights,
+                                 __global const uint* restrict tile_starts,
+                                 __global const uint* restrict tile_lights,
+                                 __global OUT_T* restrict out_rgb,
+                                 __global OUT_T* restrict out_ambient,
+                                 __global OUT_T* restrict out_diffuse,
+                                 __global OUT_T* restrict out_specular,
+                                 __global const uint* restrict state, const ulong s,
+                                 const int mode) {
   const frame_t frame = *frame_ptr;
   /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
   intv keep = (intv)(-1);
+  int use_keep = mask != 0;
   if (mask) {
 #if W == 1
     keep = mask[s] != 0;
 #else
     keep = CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0;
 #endif
-    if (!ANY(keep)) {
-      const rgbv zero = rgb_splat(0, 0, 0);
-      store_rgb(out_rgb, s, zero);
-      if (out_ambient) store_rgb(out_ambient, s, zero);
-      if (out_diffuse) store_rgb(out_diffuse, s, zero);
-      if (out_specular) store_rgb(out_specular, s, zero);
-      return 1;
+  }
+  /* Device samples checked on the device: non-finite ones are shaded as 0, by the general path. */
+  if ((args->flags & CLSHADE_FLAG_ZERO_NONFINITE) && state[CLSHADE_STATE_NONFINITE] > 0u) {
+    const intv bad = nonfinite_lanes(LOADV(px + s), LOADV(py + s), LOADV(pz + s)) |
+                     nonfinite_lanes(LOADV(nx_in + s), LOADV(ny_in + s), LOADV(nz_in + s));
+    if (ANY(bad)) {
+      if (mode == MODE_PLAIN) return 0;
+      keep = AND_NOT(keep, bad);
+      use_keep = 1;
     }
+  }
+  if (use_keep && !ANY(keep)) {
+    const rgbv zero = rgb_splat(0, 0, 0);
+    store_rgb(out_rgb, s, zero);
+    if (out_ambient) store_rgb(out_ambient, s, zero);
+    if (out_diffuse) store_rgb(out_diffuse, s, zero);
+    if (out_specular) store_rgb(out_specular, s, zero);
+    return 1;
   }
 
   /* Material of each lane; indices beyond the table are clamped (the host rejects them before
@@ -242,7 +297,7 @@ CLSHADE_INLINE int shade_samples(
   /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
   if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
 
-  const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, mask != 0,
+  const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, use_keep,
                             (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
   store_rgb(out_rgb, s, o.beauty);
   if (out_ambient) store_rgb(out_ambient, s, o.ambient);
@@ -251,8 +306,8 @@ CLSHADE_INLINE int shade_samples(
   return 1;
 }
 
-/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them. robust_list[0]
- * counts the work-items shade left to shade_general, listed from robust_list[1] on. */
+/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them; `state` is laid out
+ * by CLSHADE_STATE_* (layout.h). */
 #define SHADE_PARAMETERS                                                                      \
   const clshade_dispatch args, const frame_t frame, __global const IN_T *restrict px,         \
       __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
@@ -263,24 +318,57 @@ CLSHADE_INLINE int shade_samples(
       __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
       __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
       __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
-      __global uint *restrict robust_list
+      __global uint *restrict state
 #define SHADE_ARGUMENTS                                                                        \
   &args, &frame, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
-      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular
+      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state
+
+/* Nothing is shaded when device samples were checked and rejected. */
+#define REJECTED(args, state) \
+  (((args).flags & CLSHADE_FLAG_REJECT_NONFINITE) && (state)[CLSHADE_STATE_NONFINITE] > 0u)
 
 __kernel void shade(SHADE_PARAMETERS) {
   const ulong wi = get_global_id(0);
   /* The global size is a whole number of work-groups, so some work-items have nothing. */
-  if (wi * W >= args.count) return;
+  if (wi * W >= args.count || REJECTED(args, state)) return;
   if (!shade_samples(SHADE_ARGUMENTS, wi * W, MODE_PLAIN))
-    robust_list[1u + atomic_inc(robust_list)] = (uint)wi;
+    state[CLSHADE_STATE_LIST + atomic_inc(state + CLSHADE_STATE_GENERAL)] = (uint)wi;
 }
 
-/* The work-items `shade` listed. */
+/* The work-items `shade` listed, each work-item taking every get_global_size-th of them: the
+ * host need not know how many there are to launch it. */
 __kernel void shade_general(SHADE_PARAMETERS) {
-  const uint k = (uint)get_global_id(0);
-  if (k >= robust_list[0]) return;
-  const ulong s = (ulong)robust_list[1u + k] * W;
-  if (!shade_samples(SHADE_ARGUMENTS, s, MODE_GENERAL))
-    shade_samples(SHADE_ARGUMENTS, s, MODE_ROBUST);
+  if (REJECTED(args, state)) return;
+  const uint listed = state[CLSHADE_STATE_GENERAL];
+  for (uint k = (uint)get_global_id(0); k < listed; k += (uint)get_global_size(0)) {
+    const ulong s = (ulong)state[CLSHADE_STATE_LIST + k] * W;
+    if (!shade_samples(SHADE_ARGUMENTS, s, MODE_GENERAL))
+      shade_samples(SHADE_ARGUMENTS, s, MODE_ROBUST);
+  }
+}
+
+/* Device samples: counts the shaded samples with a NaN or infinite position or normal, and finds
+ * the first (by its index in the call: tile_base is the dispatch's first sample), before
+ * anything is shaded. Masked-out samples are never looked at. */
+__kernel void validate_samples(SHADE_PARAMETERS) {
+  const ulong wi = get_global_id(0);
+  const ulong s = wi * W;
+  if (s >= args.count) return;
+  intv bad = nonfinite_lanes(LOADV(px + s), LOADV(py + s), LOADV(pz + s)) |
+             nonfinite_lanes(LOADV(nx_in + s), LOADV(ny_in + s), LOADV(nz_in + s));
+  if (mask) {
+#if W == 1
+    bad = bad & (mask[s] != 0);
+#else
+    bad = bad & (CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0);
+#endif
+  }
+  if (!ANY(bad)) return;
+  LANE_INT lane_bad[W];
+  STOREV(bad, lane_bad);
+  for (uint j = 0; j < W; ++j) {
+    if (!lane_bad[j]) continue;
+    atomic_inc(state + CLSHADE_STATE_NONFINITE);
+    atomic_min(state + CLSHADE_STATE_FIRST_NONFINITE, (uint)(args.tile_base + s + j));
+  }
 }

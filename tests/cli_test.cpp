@@ -110,8 +110,7 @@ TEST(CliShade, ShadesAGBufferLikeTheLibraryDoes) {
   const std::size_t n = in.g.samples.size();
   std::vector<float> rgb(3 * n);
   Outputs o;
-  o.rgb = rgb.data();
-  o.size = n;
+  o.rgb = rgb;
   ShadeOptions options;
   options.origin_mode = OriginMode::Auto;
   shader.shade(Scene::from_json_file(in.scene), in.g.samples.view(), o, options);

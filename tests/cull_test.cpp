@@ -65,15 +65,14 @@ Outputs outputs_of(Shaded& r, std::size_t n, bool with_double) {
   for (auto& v : r.out) v.assign(3 * n, kUnwritten);
   r.lights.assign(n, kUnwrittenCount);
   Outputs out;
-  out.rgb = r.out[kRgb].data();
-  out.ambient = r.out[kAmbient].data();
-  out.diffuse = r.out[kDiffuse].data();
-  out.specular = r.out[kSpecular].data();
-  out.lights = r.lights.data();
-  out.size = n;
+  out.rgb = r.out[kRgb];
+  out.ambient = r.out[kAmbient];
+  out.diffuse = r.out[kDiffuse];
+  out.specular = r.out[kSpecular];
+  out.lights = r.lights;
   if (with_double) {
     r.rgb_double.assign(3 * n, kUnwritten);
-    out.rgb_double = r.rgb_double.data();
+    out.rgb_double = r.rgb_double;
   }
   return out;
 }

@@ -146,11 +146,10 @@ Shaded shade_fresh(const ShadeOptions& options = {}) {
   Shaded s;
   for (auto* v : {&s.rgb, &s.ambient, &s.diffuse, &s.specular}) v->assign(3 * n, -1.0f);
   Outputs out;
-  out.rgb = s.rgb.data();
-  out.ambient = s.ambient.data();
-  out.diffuse = s.diffuse.data();
-  out.specular = s.specular.data();
-  out.size = n;
+  out.rgb = s.rgb;
+  out.ambient = s.ambient;
+  out.diffuse = s.diffuse;
+  out.specular = s.specular;
   shader.shade(w.scene, w.samples.view(), out, options);
   return s;
 }
@@ -307,12 +306,12 @@ TEST(DiskCache, MemoryHitsNeedTheSameDriverVersion) {
   Shader shader(ctx);
   shader.prepare(workload().scene);
   Delta same;
-  EXPECT_EQ(shader.prepare(workload().scene), 0.0);
+  EXPECT_EQ(shader.prepare(workload().scene).source, PrepareStats::Source::Memory);
   EXPECT_EQ(same.memory_hits(), 1u);
   // A driver upgrade inside one context cannot happen, but the key must still tell them apart.
-  ctx.impl().info.driver_version += "-other";
+  context_impl(ctx).info.driver_version += "-other";
   Delta changed;
-  EXPECT_GT(shader.prepare(workload().scene), 0.0);
+  EXPECT_EQ(shader.prepare(workload().scene).source, PrepareStats::Source::Built);
   EXPECT_EQ(changed.memory_hits(), 0u);
   EXPECT_EQ(changed.builds(), 1u);
 }

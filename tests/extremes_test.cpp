@@ -258,14 +258,13 @@ class ExtremesBase : public testing::TestWithParam<Mode> {
       r.cases = k;
       for (auto& v : r.out) v.assign(3 * n, -1.0f);
       Outputs out;
-      out.rgb = r.out[kRgb].data();
-      out.ambient = r.out[kAmbient].data();
-      out.diffuse = r.out[kDiffuse].data();
-      out.specular = r.out[kSpecular].data();
-      out.size = n;
+      out.rgb = r.out[kRgb];
+      out.ambient = r.out[kAmbient];
+      out.diffuse = r.out[kDiffuse];
+      out.specular = r.out[kSpecular];
       if (precision() == Precision::Reference) {
         r.rgb_double.assign(3 * n, -1.0);
-        out.rgb_double = r.rgb_double.data();
+        out.rgb_double = r.rgb_double;
       }
       r.stats = Shader(context()).shade(s, b.view(), out, o);
       if (o.shape == KernelShape::Vector) EXPECT_GT(r.stats.vector_width, 1u);
@@ -1148,11 +1147,10 @@ class NonFiniteInputs : public ExtremesBase {
   }
   ShadeStats run(const ShadeOptions& o) {
     Outputs out;
-    out.rgb = out_[0].data();
-    out.ambient = out_[1].data();
-    out.diffuse = out_[2].data();
-    out.specular = out_[3].data();
-    out.size = 48;
+    out.rgb = out_[0];
+    out.ambient = out_[1];
+    out.diffuse = out_[2];
+    out.specular = out_[3];
     return Shader(context()).shade(*scene_, samples_.view(), out, o);
   }
   std::unique_ptr<Scene> scene_;
@@ -1309,9 +1307,9 @@ std::string options_of_key(const std::string& key) {
 // before this call (so it cannot be told apart from the others).
 std::string new_program_key(Context& ctx, const Scene& scene, const ShadeOptions& o) {
   std::set<std::string> before;
-  for (const auto& kv : ctx.impl().programs) before.insert(kv.first);
+  for (const auto& kv : context_impl(ctx).programs) before.insert(kv.first);
   Shader(ctx).prepare(scene, o);
-  for (const auto& kv : ctx.impl().programs)
+  for (const auto& kv : context_impl(ctx).programs)
     if (!before.count(kv.first)) return kv.first;
   return {};
 }
@@ -1364,7 +1362,7 @@ class FusedMultiplyAdd : public testing::TestWithParam<Precision> {};
 TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
   const Precision precision = GetParam();
   Context ctx;
-  auto& programs = ctx.impl().programs;
+  auto& programs = context_impl(ctx).programs;
   std::mt19937 rng(105);
   std::vector<Scene> scenes;
   std::vector<SampleBuffer> samples;
@@ -1384,7 +1382,7 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
       if (key.empty()) key = generic_key;  // the generic kernel serves every scene
       if (!specialise) generic_key = key;
       ASSERT_TRUE(programs.count(key)) << "program not found";
-      const cl::Program original = programs.at(key);
+      const cl::Program original = programs.at(key).program;
       const std::string built = options_of_key(key);
       ASSERT_FALSE(built.empty()) << key;
       std::string no_mad = built;
@@ -1403,14 +1401,18 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
       std::vector<float> first;
       for (const Variant& v : variants) {
         if (!v.source.empty()) {
-          cl::Program program(ctx.impl().context, v.source);
+          cl::Program program(context_impl(ctx).context, v.source);
           try {
-            program.build(std::vector<cl::Device>{ctx.impl().device}, v.options.c_str());
+            program.build(std::vector<cl::Device>{context_impl(ctx).device}, v.options.c_str());
           } catch (const cl::Error&) {
             FAIL() << v.name << ": build failed\n"
-                   << program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(ctx.impl().device);
+                   << program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(context_impl(ctx).device);
           }
-          programs.at(key) = program;
+          // The entry's kernels and first-launch record belong to the program they came from.
+          ProgramEntry& entry = programs.at(key);
+          entry.program = program;
+          entry.kernels.reset();
+          entry.plain_launched = entry.general_launched = entry.validate_launched = false;
         }
         const std::size_t n = samples[s].size();
         std::vector<double> ref(3 * n);
@@ -1422,9 +1424,8 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
           std::vector<float> rgb(3 * n);
           std::vector<double> rgb_double(precision == Precision::Reference ? 3 * n : 0);
           Outputs out;
-          out.rgb = rgb.data();
-          out.rgb_double = rgb_double.empty() ? nullptr : rgb_double.data();
-          out.size = n;
+          out.rgb = rgb;
+          out.rgb_double = rgb_double;
           ShadeOptions so = o;
           so.shape = shape;
           Shader(ctx).shade(scenes[s], samples[s].view(), out, so);
@@ -1460,7 +1461,10 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
             to_string(precision), specialise ? "specialised" : "generic", v.name.c_str(), differing,
             2 * 3 * n);
       }
-      programs.at(key) = original;
+      ProgramEntry& entry = programs.at(key);
+      entry.program = original;
+      entry.kernels.reset();
+      entry.plain_launched = entry.general_launched = entry.validate_launched = false;
     }
   }
 }

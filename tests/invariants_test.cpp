@@ -35,11 +35,10 @@ class Invariants : public testing::TestWithParam<Mode> {
     Result r{std::vector<float>(3 * n), std::vector<float>(3 * n), std::vector<float>(3 * n),
              std::vector<float>(3 * n)};
     Outputs out;
-    out.rgb = r.rgb.data();
-    out.ambient = r.ambient.data();
-    out.diffuse = r.diffuse.data();
-    out.specular = r.specular.data();
-    out.size = n;
+    out.rgb = r.rgb;
+    out.ambient = r.ambient;
+    out.diffuse = r.diffuse;
+    out.specular = r.specular;
     ShadeOptions o;
     o.precision = GetParam().precision;
     o.shape = GetParam().shape;

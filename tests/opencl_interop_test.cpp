@@ -66,20 +66,19 @@ TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
     dout.rgb = clCreateBuffer(user_ctx, CL_MEM_READ_WRITE, 3 * n * sizeof(float), nullptr, &err);
     ShadeStats stats = shade_device(shader, scene, ds, dout);
     EXPECT_EQ(stats.samples, n);
-    EXPECT_GT(stats.kernel_seconds, 0.0);  // wall time, since the queue has no profiling
+    EXPECT_FALSE(stats.kernel_seconds.has_value());  // the queue has no profiling: no kernel time
 
     std::vector<float> on_device(3 * n), on_host(3 * n);
-    clEnqueueReadBuffer(user_queue, dout.rgb, CL_TRUE, 0, 3 * n * sizeof(float), on_device.data(),
+    clEnqueueReadBuffer(user_queue, dout.rgb.mem, CL_TRUE, 0, 3 * n * sizeof(float), on_device.data(),
                         0, nullptr, nullptr);
     Outputs out;
-    out.rgb = on_host.data();
-    out.size = n;
+    out.rgb = on_host;
     shader.shade(scene, s.view(), out);
     // Same device, same program, same inputs: the same bits.
     for (std::size_t k = 0; k < 3 * n; ++k) ASSERT_EQ(on_device[k], on_host[k]) << "element " << k;
 
-    for (cl_mem m : {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
-      clReleaseMemObject(m);
+    for (const DeviceBuffer& m : {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
+      clReleaseMemObject(m.mem);
   }
   // Every reference the Context and its programs, kernels and buffers took is given back, and
   // none of the user's: exactly the count from before the adoption.

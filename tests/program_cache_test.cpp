@@ -25,8 +25,8 @@ TEST(ProgramCache, BuildsOncePerOptionsString) {
   Context ctx;
   const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_LANES=8";
   double first = -1, second = -1;
-  cl::Program& a = get_program(ctx.impl(), "shade.cl", options, &first);
-  cl::Program& b = get_program(ctx.impl(), "shade.cl", options, &second);
+  ProgramEntry& a = get_program(context_impl(ctx), "shade.cl", options, &first);
+  ProgramEntry& b = get_program(context_impl(ctx), "shade.cl", options, &second);
   EXPECT_EQ(&a, &b);
   EXPECT_GT(first, 0.0);
   EXPECT_EQ(second, 0.0);
@@ -37,7 +37,7 @@ TEST(ProgramCache, BuildFailureCarriesTheCallTheErrorNameTheOptionsAndTheLog) {
   // float5 does not exist: the vector shape fails to compile.
   const std::string options = "-cl-std=CL1.2 -DCLSHADE_PRECISION=1 -DCLSHADE_LANES=5";
   try {
-    get_program(ctx.impl(), "shade.cl", options);
+    get_program(context_impl(ctx), "shade.cl", options);
     FAIL() << "expected OpenCLError";
   } catch (const OpenCLError& e) {
     EXPECT_EQ(e.code(), -11);  // CL_BUILD_PROGRAM_FAILURE

@@ -76,15 +76,14 @@ class ShaderAgainstReference : public testing::TestWithParam<Case> {
     const std::size_t n = samples.size();
     std::vector<float> rgb(3 * n), amb(3 * n), dif(3 * n), spe(3 * n);
     Outputs out;
-    out.rgb = rgb.data();
-    out.ambient = amb.data();
-    out.diffuse = dif.data();
-    out.specular = spe.data();
-    out.size = n;
+    out.rgb = rgb;
+    out.ambient = amb;
+    out.diffuse = dif;
+    out.specular = spe;
     std::vector<double> rgb_double;
     if (GetParam().precision == Precision::Reference) {
       rgb_double.resize(3 * n);
-      out.rgb_double = rgb_double.data();
+      out.rgb_double = rgb_double;
     }
     Shader shader(context());
     ShadeStats stats = shader.shade(scene, view, out, options());
@@ -281,8 +280,7 @@ class ShaderRejects : public testing::Test {
         std::make_unique<Scene>(test::random_scene(rng, {1, 1, 1, SpecularModel::Phong, false, 2}));
     samples_ = test::random_samples(rng, 40, 2);
     rgb_.assign(3 * 40, -7.0f);
-    out_.rgb = rgb_.data();
-    out_.size = 40;
+    out_.rgb = rgb_;
   }
   void expect_rejected(const Samples& view, const std::string& fragment) {
     Shader shader(context());
@@ -312,9 +310,17 @@ TEST_F(ShaderRejects, MismatchedArrayLengths) {
   view = samples_.view();
   view.material_count = 12;
   expect_rejected(view, "material indices 12");
-  view = samples_.view();
-  out_.size = 10;
-  expect_rejected(view, "outputs 10");
+}
+
+// An output array shorter than 3 floats per sample would be written past its end.
+TEST_F(ShaderRejects, OutputArrayTooShortIsNamedWithTheLengthItNeeds) {
+  out_.rgb = Span<float>(rgb_.data(), 40);  // 40 floats, not 3 x 40
+  expect_rejected(samples_.view(), "Outputs::rgb holds 40 floats; this call needs 120");
+  std::vector<float> short_ambient(3 * 39, -7.0f);
+  out_.rgb = rgb_;
+  out_.ambient = short_ambient;
+  expect_rejected(samples_.view(), "Outputs::ambient holds 117 floats; this call needs 120");
+  for (float v : short_ambient) ASSERT_EQ(v, -7.0f);
 }
 
 TEST_F(ShaderRejects, NonFinitePositionsAndNormalsWithCountAndFirstIndex) {
@@ -325,7 +331,7 @@ TEST_F(ShaderRejects, NonFinitePositionsAndNormalsWithCountAndFirstIndex) {
 }
 
 TEST_F(ShaderRejects, MissingOutputArray) {
-  out_.rgb = nullptr;
+  out_.rgb = {};
   Shader shader(context());
   EXPECT_THROW(shader.shade(*scene_, samples_.view(), out_), InputError);
 }
@@ -345,8 +351,7 @@ TEST(Shader, RebuildsNothingWhenOnlyLightValuesChange) {
   SampleBuffer samples = test::random_samples(rng, 64, 0);
   std::vector<float> rgb(3 * 64);
   Outputs out;
-  out.rgb = rgb.data();
-  out.size = 64;
+  out.rgb = rgb;
   Shader shader(context());
   shader.shade(scene, samples.view(), out);
   Light moved = scene.lights()[1];
@@ -374,15 +379,14 @@ TEST(Shader, ChunkedStreamingGivesTheSameBitsAsOneDispatch) {
         view.positions = Vec3Input::interleaved(pos, 3);
       }
       Outputs out;
-      out.size = n;
       ShadeOptions o;
       o.shape = shape;
       Shader shader(context());
-      out.rgb = one.data();
+      out.rgb = one;
       shader.shade(scene, view, out, o);
       // About 1500 samples' worth of buffers per chunk: 14 chunks, the last one partial.
       o.memory_budget_bytes = 64 * 1024;
-      out.rgb = chunked.data();
+      out.rgb = chunked;
       shader.shade(scene, view, out, o);
       for (std::size_t k = 0; k < 3 * n; ++k)
         ASSERT_EQ(one[k], chunked[k])
@@ -413,8 +417,7 @@ TEST(Shader, HalfStorageIsTheFloatModeOnHalfRoundedInputsAndOutputs) {
     for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar}) {
       std::vector<float> rgb(3 * n);
       Outputs out;
-      out.rgb = rgb.data();
-      out.size = n;
+      out.rgb = rgb;
       ShadeOptions o;
       o.precision = precision;
       o.shape = shape;
@@ -451,8 +454,7 @@ TEST(Shader, HalfStorageSaturatesAtTheLargestHalf) {
   SampleBuffer s = test::random_samples(*std::make_unique<std::mt19937>(25), 20, 0);
   std::vector<float> rgb(60);
   Outputs out;
-  out.rgb = rgb.data();
-  out.size = 20;
+  out.rgb = rgb;
   ShadeOptions o;
   o.half_storage = true;
   Shader(context()).shade(scene, s.view(), out, o);
@@ -469,8 +471,7 @@ TEST(Shader, HalfStorageWithReferencePrecisionIsRejected) {
   SampleBuffer s = test::random_samples(rng, 4, 0);
   std::vector<float> rgb(12);
   Outputs out;
-  out.rgb = rgb.data();
-  out.size = 4;
+  out.rgb = rgb;
   ShadeOptions o;
   o.precision = Precision::Reference;
   o.half_storage = true;

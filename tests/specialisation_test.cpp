@@ -64,15 +64,14 @@ void expect_identical(int combo, const Mode& mode) {
   o.shape = mode.shape;
   o.half_storage = mode.half;
   Outputs out;
-  out.size = n;
-  out.rgb = spec.data();
-  out.diffuse = spec_d.data();
-  out.specular = spec_s.data();
+  out.rgb = spec;
+  out.diffuse = spec_d;
+  out.specular = spec_s;
   shader.shade(scene, s.view(), out, o);
   o.specialise = false;
-  out.rgb = gen.data();
-  out.diffuse = gen_d.data();
-  out.specular = gen_s.data();
+  out.rgb = gen;
+  out.diffuse = gen_d;
+  out.specular = gen_s;
   shader.shade(scene, s.view(), out, o);
   for (const auto& [a, b, what] : {std::tuple{&spec, &gen, "rgb"},
                                    {&spec_d, &gen_d, "diffuse"},

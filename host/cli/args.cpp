@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
@@ -129,34 +130,27 @@ bool wants_lights_channel(const Args& args, const std::string& out_path) {
   return lower_extension(out_path) == ".exr" && (args.has("aovs") || args.has("cull-threshold"));
 }
 
-ShadeOutputs::ShadeOutputs(std::size_t samples, bool aovs, bool lights) : rgb_(3 * samples) {
-  outputs_.rgb = rgb_.data();
-  outputs_.size = samples;
-  if (aovs) {
-    for (auto* v : {&ambient_, &diffuse_, &specular_}) v->resize(3 * samples);
-    outputs_.ambient = ambient_.data();
-    outputs_.diffuse = diffuse_.data();
-    outputs_.specular = specular_.data();
-  }
-  if (lights) {
-    lights_.resize(samples);
-    outputs_.lights = lights_.data();
-  }
+ShadeOutputs::ShadeOutputs(std::size_t samples, bool aovs, bool lights) {
+  buffer_.resize(samples, aovs, lights);
 }
 
 std::vector<ImageLayer> ShadeOutputs::layers(bool lights_channel) {
-  std::vector<ImageLayer> layers{{"", rgb_.data()}};
-  if (outputs_.ambient != nullptr) {
-    layers.push_back({"ambient", ambient_.data()});
-    layers.push_back({"diffuse", diffuse_.data()});
-    layers.push_back({"specular", specular_.data()});
+  std::vector<ImageLayer> layers{{"", buffer_.rgb.data()}};
+  if (!buffer_.ambient.empty()) {
+    layers.push_back({"ambient", buffer_.ambient.data()});
+    layers.push_back({"diffuse", buffer_.diffuse.data()});
+    layers.push_back({"specular", buffer_.specular.data()});
   }
-  if (lights_channel && outputs_.lights != nullptr) {
+  if (lights_channel && !buffer_.lights.empty()) {
     // Exact: float holds every count up to 2^24.
-    lights_float_.assign(lights_.begin(), lights_.end());
+    lights_float_.assign(buffer_.lights.begin(), buffer_.lights.end());
     layers.push_back({"lights", lights_float_.data(), 1});
   }
   return layers;
+}
+
+double kernel_seconds(const ShadeStats& stats) {
+  return stats.kernel_seconds.value_or(std::numeric_limits<double>::quiet_NaN());
 }
 
 std::size_t shaded_samples(const Samples& samples) {
@@ -180,11 +174,11 @@ void print_cull_stats(std::ostream& out, const ShadeOptions& options, const Shad
       << " per channel (summed upper bound of the lights left out)\n"
       << std::fixed << "cull time:   " << stats.cull_seconds * 1e3
       << " ms (tiling and light lists, in the total time)\n"
-      << std::setprecision(2) << "evaluated:   " << evaluated / stats.kernel_seconds / 1e9
+      << std::setprecision(2) << "evaluated:   " << evaluated / kernel_seconds(stats) / 1e9
       << " G sample-lights/s (the kernel's own: lights in the tile lists, kernel time)\n"
-      << "all lights:  " << all / stats.kernel_seconds / 1e9 << " G sample-lights/s (samples x "
+      << "all lights:  " << all / kernel_seconds(stats) / 1e9 << " G sample-lights/s (samples x "
       << stats.lights << " lights, kernel time), "
-      << all / (stats.kernel_seconds + stats.cull_seconds) / 1e9 << " with the culling time\n";
+      << all / (kernel_seconds(stats) + stats.cull_seconds) / 1e9 << " with the culling time\n";
   out.flags(flags);
   out.precision(precision);
 }

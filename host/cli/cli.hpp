@@ -57,20 +57,20 @@ class ShadeOutputs {
  public:
   // `aovs`: also the ambient, diffuse and specular terms; `lights`: the light count per sample.
   ShadeOutputs(std::size_t samples, bool aovs, bool lights);
-  // outputs() points into the arrays.
-  ShadeOutputs(const ShadeOutputs&) = delete;
-  ShadeOutputs& operator=(const ShadeOutputs&) = delete;
-  Outputs& outputs() { return outputs_; }
-  const std::vector<std::uint32_t>& lights() const { return lights_; }
+  Outputs outputs() { return buffer_.view(); }
+  const std::vector<std::uint32_t>& lights() const { return buffer_.lights; }
   // R, G, B; then ambient, diffuse and specular if asked for; then `lights` (one float channel)
   // if `lights_channel` and the counts were asked for.
   std::vector<ImageLayer> layers(bool lights_channel);
 
  private:
-  std::vector<float> rgb_, ambient_, diffuse_, specular_, lights_float_;
-  std::vector<std::uint32_t> lights_;
-  Outputs outputs_;
+  OutputBuffer buffer_;
+  std::vector<float> lights_float_;
 };
+
+// The kernel time of a run. The tool's contexts profile their queues, so it is always there; NaN
+// (printed as such) if a device ever could not.
+double kernel_seconds(const ShadeStats& stats);
 
 // Samples a run shades (mask != 0).
 std::size_t shaded_samples(const Samples& samples);

@@ -157,10 +157,10 @@ int run_render(const std::vector<std::string>& argv) {
             << "\n"
             << std::fixed << std::setprecision(3) << "build:       " << stats.build_seconds * 1e3
             << " ms (program build, or load from the program cache)\n"
-            << "kernel time: " << stats.kernel_seconds * 1e3 << " ms\n"
+            << "kernel time: " << kernel_seconds(stats) * 1e3 << " ms\n"
             << "total time:  " << stats.total_seconds * 1e3 << " ms (with transfers and build)\n"
-            << std::setprecision(2) << "throughput:  " << n / stats.kernel_seconds / 1e6
-            << " M samples/s, " << sample_lights / stats.kernel_seconds / 1e9
+            << std::setprecision(2) << "throughput:  " << n / kernel_seconds(stats) / 1e6
+            << " M samples/s, " << sample_lights / kernel_seconds(stats) / 1e9
             << " G sample-lights/s (kernel time)\n";
   print_cull_stats(std::cout, options, stats, n, shaded_samples(samples));
   if (args.has("light-heatmap")) {

@@ -70,7 +70,7 @@ int run_shade(const std::vector<std::string>& argv) {
                                               " non-finite samples shaded as 0"
                                         : std::string())
             << "\n"
-            << std::fixed << std::setprecision(3) << "kernel time: " << stats.kernel_seconds * 1e3
+            << std::fixed << std::setprecision(3) << "kernel time: " << kernel_seconds(stats) * 1e3
             << " ms\n"
             << "total time:  " << stats.total_seconds * 1e3 << " ms\n";
   print_cull_stats(std::cout, options, stats, n, shaded_samples(gbuffer.samples.view()));

@@ -3,9 +3,9 @@
 #include <sstream>
 #include <vector>
 
-#include "../lib/disk_cache.hpp"  // the library's cache counters: what each step did
 #include "cli.hpp"
 #include "clshade/errors.hpp"
+#include "clshade/program_cache.hpp"
 #include "clshade/scene.hpp"
 #include "clshade/shader.hpp"
 
@@ -40,22 +40,6 @@ std::string ms(double seconds) {
   std::ostringstream os;
   os << std::fixed << std::setprecision(1) << seconds * 1e3 << " ms";
   return os.str();
-}
-
-// Enough samples for both kernels to run at their real local sizes: whole vector groups plus a
-// scalar remainder for every vector width (an odd count).
-SampleBuffer probe_samples() {
-  SampleBuffer s;
-  s.resize(33);
-  for (std::size_t i = 0; i < s.size(); ++i) {
-    s.px[i] = -0.5f + static_cast<float>(i) / 32.0f;
-    s.py[i] = 0.0f;
-    s.pz[i] = 0.0f;
-    s.nx[i] = 0.0f;
-    s.ny[i] = 0.0f;
-    s.nz[i] = 1.0f;
-  }
-  return s;
 }
 
 }  // namespace
@@ -94,50 +78,36 @@ int run_warm(const std::vector<std::string>& argv) {
     modes.push_back(o);
   }
 
-  std::string origin;
-  const std::string dir = disk_cache::directory(&origin);
+  const ProgramCacheLocation cache = program_cache_location();
   std::cout << "device:  " << context.device().describe() << "\n"
             << "cache:   "
-            << (dir.empty() ? "off (" + origin +
-                                  "): programs are built, only the driver's own cache keeps them"
-                            : dir + " (from " + origin + ")")
+            << (cache.enabled()
+                    ? cache.directory + " (from " + cache.origin + ")"
+                    : "off (" + cache.origin +
+                          "): programs are built, only the driver's own cache keeps them")
             << "\n";
 
-  const SampleBuffer probe = probe_samples();
-  std::vector<float> rgb(3 * probe.size());
-  Outputs out;
-  out.rgb = rgb.data();
-  out.size = probe.size();
   std::size_t built = 0, hits = 0, failed = 0;
   for (const ShadeOptions& o : modes) {
-    const disk_cache::Counters before = disk_cache::counters();
-    double seconds = 0;
-    {
-      disk_cache::DeferStores defer;
-      seconds = shader.prepare(scene, o);
-    }
-    const disk_cache::Counters prepared = disk_cache::counters();
+    const ProgramCacheCounters before = program_cache_counters();
+    const PrepareStats p = shader.prepare(scene, o);
+    const ProgramCacheCounters after = program_cache_counters();
     std::cout << std::left << std::setw(20) << mode_name(o) << " ";
-    if (prepared.builds > before.builds) {
+    if (p.source == PrepareStats::Source::Built) {
       ++built;
-      std::cout << "built from source in " << ms(prepared.build_seconds - before.build_seconds);
-      if (prepared.rejected > before.rejected) std::cout << " (the cache entry was invalid)";
-    } else if (prepared.disk_loads > before.disk_loads) {
+      std::cout << "built from source in " << ms(p.build_seconds);
+      if (after.rejected > before.rejected) std::cout << " (the cache entry was invalid)";
+    } else if (p.source == PrepareStats::Source::Disk) {
       ++hits;
-      std::cout << "cache hit (disk) in " << ms(seconds);
+      std::cout << "cache hit (disk) in " << ms(p.build_seconds);
     } else {
       ++hits;
       std::cout << "cache hit (memory)";
     }
-    // The program is in memory now: what the probe measures is the driver's compile at the
-    // first dispatch.
-    const ShadeStats stats = shader.shade(scene, probe.view(), out, o);
-    std::cout << "; first dispatch " << ms(stats.total_seconds);
-    disk_cache::store_missing(context);
-    const disk_cache::Counters done = disk_cache::counters();
-    if (done.stores > prepared.stores)
-      std::cout << "; stored in " << ms(done.store_seconds - prepared.store_seconds);
-    if (done.store_failures > prepared.store_failures) {
+    // Drivers such as PoCL compile each kernel's work-group function at its first launch.
+    if (p.first_launch_seconds > 0) std::cout << "; first launch " << ms(p.first_launch_seconds);
+    if (p.stored) std::cout << "; stored in " << ms(p.store_seconds);
+    if (after.store_failures > before.store_failures) {
       ++failed;
       std::cout << "; NOT stored";
     }
@@ -147,7 +117,7 @@ int run_warm(const std::vector<std::string>& argv) {
             << " cache hits\n";
   if (failed > 0) {
     throw Error(std::to_string(failed) + " of " + std::to_string(modes.size()) +
-                " programs could not be stored in " + dir);
+                " programs could not be stored in " + cache.directory);
   }
   return 0;
 }

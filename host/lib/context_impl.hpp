@@ -15,6 +15,8 @@
 
 #include <CL/opencl.hpp>
 #include <map>
+#include <mutex>
+#include <optional>
 #include <string>
 
 #include "clshade/context.hpp"
@@ -22,13 +24,28 @@
 
 namespace clshade {
 
-// A shading program's two kernels (kernels/shade.cl): `shade` takes the work-items of one
-// material with every light at an ordinary distance and lists the others for `shade_general`.
+// A shading program's kernels (kernels/shade.cl): `shade` takes the work-items of one material
+// with every light at an ordinary distance and lists the others for `shade_general`;
+// `validate_samples` checks device samples' finiteness.
 struct ShadingKernels {
-  cl::Kernel plain, general;
+  cl::Kernel plain, general, validate;
+};
+
+// A program the Context holds, and what has been done with it: drivers such as PoCL compile a
+// kernel's work-group function at its first launch, and a program binary read before that
+// launch would not hold it.
+struct ProgramEntry {
+  std::string key;  // the disk cache's key text
+  cl::Program program;
+  std::optional<ShadingKernels> kernels;
+  bool plain_launched = false, general_launched = false, validate_launched = false;
+  bool built_here = false;  // compiled from source in this Context, not yet stored on disk
 };
 
 struct Context::Impl {
+  // Held for the whole of a call that uses the queue, the programs or the scratch buffers: a
+  // Context may be shared between threads, its OpenCL objects may not.
+  std::recursive_mutex mutex;
   cl::Context context;
   cl::Device device;
   cl::CommandQueue queue;
@@ -36,13 +53,15 @@ struct Context::Impl {
   bool profiling = false;  // the queue records event times
   // Programs keyed by the disk cache's key text (device, driver, source hash, options); see
   // program_cache.cpp.
-  std::map<std::string, cl::Program> programs;
-  // The shading kernels of each of those programs, created once (dispatch.cpp).
-  std::map<cl_program, ShadingKernels> kernels;
+  std::map<std::string, ProgramEntry> programs;
   // Device buffers kept between shade() calls, by slot: a fresh buffer's pages are faulted in
   // by the kernel that first writes them, which on CPU devices cost as much as the shading.
   std::map<int, cl::Buffer> scratch;
 };
+
+// The state behind a Context; throws Error for an empty (moved-from) one.
+Context::Impl& context_impl(const Context& context);
+Context make_context(std::shared_ptr<Context::Impl> impl);
 
 // Fills a DeviceInfo from an OpenCL device.
 DeviceInfo describe_device(const cl::Device& device, std::size_t platform_index,

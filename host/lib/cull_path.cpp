@@ -25,7 +25,7 @@ float through_half(float v) {
 
 }  // namespace
 
-std::optional<double> shade_culled(const CulledCall& call, const Samples& samples_in,
+PlainResult shade_culled(const CulledCall& call, const Samples& samples_in,
                                    const std::uint8_t* mask, const SampleScan& scan, bool rebase,
                                    const std::array<double, 3>& origin, const Outputs& out,
                                    ShadeStats& stats) {
@@ -87,7 +87,7 @@ std::optional<double> shade_culled(const CulledCall& call, const Samples& sample
   stats.cull_bound = lists.max_dropped_bound;
 
   // Outputs in tile order.
-  float* user[4] = {out.rgb, out.ambient, out.diffuse, out.specular};
+  float* user[4] = {out.rgb.data, out.ambient.data, out.diffuse.data, out.specular.data};
   std::vector<float> staged[4];
   std::vector<double> staged_double;
   StageOutputs inner;
@@ -101,7 +101,8 @@ std::optional<double> shade_culled(const CulledCall& call, const Samples& sample
     staged_double.resize(3 * std::max<std::size_t>(m, 1));
     inner.rgb_double = staged_double.data();
   }
-  std::optional<double> kernel = 0.0;
+  PlainResult result;
+  result.kernel_seconds = 0.0;
   if (m > 0) {
     Samples tiled_samples;
     tiled_samples.positions =
@@ -117,7 +118,7 @@ std::optional<double> shade_culled(const CulledCall& call, const Samples& sample
     PlainCall plain = call.plain;
     plain.lists = &lists;
     plain.tile_size = tile_size;
-    kernel = shade_plain(plain, in, inner);
+    result = shade_plain(plain, in, inner);
   }
 
   // Scatter. Samples that were not tiled are 0.
@@ -132,15 +133,17 @@ std::optional<double> shade_culled(const CulledCall& call, const Samples& sample
     });
   }
   if (out.rgb_double) {
-    std::fill(out.rgb_double, out.rgb_double + 3 * n, 0.0);
+    double* dst = out.rgb_double.data;
+    std::fill(dst, dst + 3 * n, 0.0);
     for (std::size_t j = 0; j < m; ++j)
-      for (int k = 0; k < 3; ++k) out.rgb_double[3 * order[j] + k] = staged_double[3 * j + k];
+      for (int k = 0; k < 3; ++k) dst[3 * order[j] + k] = staged_double[3 * j + k];
   }
   if (out.lights) {
-    std::fill(out.lights, out.lights + n, 0u);
-    for (std::size_t j = 0; j < m; ++j) out.lights[order[j]] = lists.counts[j / tile_size];
+    std::uint32_t* dst = out.lights.data;
+    std::fill(dst, dst + n, 0u);
+    for (std::size_t j = 0; j < m; ++j) dst[order[j]] = lists.counts[j / tile_size];
   }
-  return kernel;
+  return result;
 }
 
 }  // namespace clshade

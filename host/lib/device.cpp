@@ -146,7 +146,7 @@ DeviceInfo select_device(const std::string& selector_arg) {
   throw DeviceError(os.str());
 }
 
-Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) {
+Context::Context(const std::string& selector) : impl_(std::make_shared<Impl>()) {
   DeviceInfo info = select_device(selector);
   cl_call([&] {
     auto plats = platforms();
@@ -161,22 +161,56 @@ Context::Context(const std::string& selector) : impl_(std::make_unique<Impl>()) 
   impl_->info = std::move(info);
 }
 
-Context::Context(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Context::Context(std::shared_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Context::~Context() = default;
+Context::Context(const Context&) = default;
+Context& Context::operator=(const Context&) = default;
 Context::Context(Context&&) noexcept = default;
 Context& Context::operator=(Context&&) noexcept = default;
 
-const DeviceInfo& Context::device() const { return impl_->info; }
+const DeviceInfo& Context::device() const { return context_impl(*this).info; }
 
-class ContextAccess {
- public:
-  static Context make(std::unique_ptr<Context::Impl> impl) { return Context(std::move(impl)); }
-};
+Context::Impl& context_impl(const Context& context) {
+  if (!context.impl_)
+    throw Error(
+        "this clshade::Context is empty: it was moved from; use the Context it was moved to, or "
+        "make a new one");
+  return *context.impl_;
+}
+
+Context make_context(std::shared_ptr<Context::Impl> impl) { return Context(std::move(impl)); }
 
 Context adopt_opencl(cl_context context, cl_device_id device, cl_command_queue queue) {
   if (!context || !device || !queue)
     throw InputError("adopt_opencl: null context, device or queue");
-  auto impl = std::make_unique<Context::Impl>();
+  // The three must belong together: a queue of another context would fail only at the first
+  // shade, with CL_INVALID_CONTEXT.
+  cl_context queue_context = nullptr;
+  cl_device_id queue_device = nullptr;
+  cl_int err = clGetCommandQueueInfo(queue, CL_QUEUE_CONTEXT, sizeof(queue_context),
+                                     &queue_context, nullptr);
+  if (err == CL_SUCCESS)
+    err = clGetCommandQueueInfo(queue, CL_QUEUE_DEVICE, sizeof(queue_device), &queue_device,
+                                nullptr);
+  if (err != CL_SUCCESS)
+    throw InputError(std::string("adopt_opencl: the queue is not a valid command queue (") +
+                     opencl_error_name(err) + ")");
+  if (queue_context != context)
+    throw InputError("adopt_opencl: the queue belongs to another context than the one given");
+  if (queue_device != device)
+    throw InputError("adopt_opencl: the queue belongs to another device than the one given");
+  cl_uint count = 0;
+  err = clGetContextInfo(context, CL_CONTEXT_NUM_DEVICES, sizeof(count), &count, nullptr);
+  std::vector<cl_device_id> devices(count);
+  if (err == CL_SUCCESS && count > 0)
+    err = clGetContextInfo(context, CL_CONTEXT_DEVICES, count * sizeof(cl_device_id),
+                           devices.data(), nullptr);
+  if (err != CL_SUCCESS)
+    throw InputError(std::string("adopt_opencl: the context is not a valid context (") +
+                     opencl_error_name(err) + ")");
+  if (std::find(devices.begin(), devices.end(), device) == devices.end())
+    throw InputError("adopt_opencl: the device is not one of the context's devices");
+  auto impl = std::make_shared<Context::Impl>();
   cl_call([&] {
     // retainObject = true: the caller keeps its own references.
     impl->context = cl::Context(context, true);
@@ -201,10 +235,10 @@ Context adopt_opencl(cl_context context, cl_device_id device, cl_command_queue q
     });
   }
   impl->info = describe_device(impl->device, p_index, d_index);
-  return ContextAccess::make(std::move(impl));
+  return make_context(std::move(impl));
 }
 
-cl_context opencl_context(Context& context) { return context.impl().context(); }
-cl_command_queue opencl_queue(Context& context) { return context.impl().queue(); }
+cl_context opencl_context(const Context& context) { return context_impl(context).context(); }
+cl_command_queue opencl_queue(const Context& context) { return context_impl(context).queue(); }
 
 }  // namespace clshade

@@ -295,14 +295,6 @@ void warn_once(const std::string& message) {
   if (!warned.exchange(true)) std::cerr << "clshade: warning: " << message << "\n";
 }
 
-namespace {
-thread_local int defer_depth = 0;
-}
-
-DeferStores::DeferStores() { ++defer_depth; }
-DeferStores::~DeferStores() { --defer_depth; }
-bool stores_deferred() { return defer_depth > 0; }
-
 Counters counters() {
   const AtomicCounters& a = counters_storage();
   Counters c;
@@ -328,3 +320,15 @@ void count(Event event, double seconds) {
 }
 
 }  // namespace clshade::disk_cache
+
+namespace clshade {
+
+ProgramCacheLocation program_cache_location() {
+  ProgramCacheLocation l;
+  l.directory = disk_cache::directory(&l.origin);
+  return l;
+}
+
+ProgramCacheCounters program_cache_counters() { return disk_cache::counters(); }
+
+}  // namespace clshade

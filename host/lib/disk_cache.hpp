@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "clshade/context.hpp"
+#include "clshade/program_cache.hpp"
 
 namespace clshade::disk_cache {
 
@@ -85,35 +86,8 @@ bool store(const std::string& dir, const std::string& key, const std::vector<uns
 // cache that cannot be written costs time, never correctness, so one line is enough.
 void warn_once(const std::string& message);
 
-// While one exists, programs built on this thread are not stored at build time, so that
-// store_missing() can store them after their first dispatch. PoCL compiles each kernel's
-// work-group function for its local size at the first dispatch (about 0.7 s) and includes it
-// in a binary read afterwards; but it serialises a program's binary once and returns that copy
-// to every later read, so the first read has to come after the dispatch. Entries stored that
-// way spare later processes that compile too, even with PoCL's own kernel cache off.
-class DeferStores {
- public:
-  DeferStores();
-  ~DeferStores();
-  DeferStores(const DeferStores&) = delete;
-  DeferStores& operator=(const DeferStores&) = delete;
-};
-bool stores_deferred();
-
-// Stores each program `context` holds that has no valid entry on disk; returns how many it
-// wrote. Defined in program_cache.cpp, which holds the programs.
-std::size_t store_missing(Context& context);
-
-// What get_program did, process-wide, for tools and tests to report.
-struct Counters {
-  std::uint64_t memory_hits = 0;
-  std::uint64_t disk_loads = 0;  // programs created from a cached binary
-  std::uint64_t builds = 0;      // programs built from source
-  std::uint64_t stores = 0;      // entries written
-  std::uint64_t store_failures = 0;
-  std::uint64_t rejected = 0;  // entries found invalid, or binaries the driver refused
-  double build_seconds = 0, load_seconds = 0, store_seconds = 0;
-};
+// What get_program did, process-wide (the public program_cache_counters()).
+using Counters = ProgramCacheCounters;
 Counters counters();
 
 // For program_cache.cpp.

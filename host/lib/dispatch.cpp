@@ -1,6 +1,7 @@
 #include "dispatch.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 #include "clshade/errors.hpp"
 
@@ -19,15 +20,63 @@ std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m;
 
 }  // namespace
 
-ShadingKernels& shading_kernels(Context::Impl& ctx, cl::Program& program) {
-  auto it = ctx.kernels.find(program());
-  if (it == ctx.kernels.end()) {
-    ShadingKernels k = cl_call([&] {
-      return ShadingKernels{cl::Kernel(program, "shade"), cl::Kernel(program, "shade_general")};
+std::size_t global_size(const Context::Impl& ctx, const Plan& plan, std::size_t work_items) {
+  std::size_t global = round_up(work_items, plan.local_size);
+  // PoCL compiles a separate work-group function, about a second each, for grids narrower than
+  // 65535 work-items ("smallgrid") and for wider ones. On CPU devices every dispatch is at least
+  // that wide, so that one compiled function serves every call: the extra work-items return at
+  // once, about 0.2 ms for the 1024 work-groups of the smallest call.
+  if (ctx.info.is_cpu) global = std::max(global, round_up(kMinimumCpuGrid, plan.local_size));
+  return global;
+}
+
+cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items) {
+  return cl_call([&] {
+    cl::Buffer state(ctx.context, CL_MEM_READ_WRITE,
+                     (CLSHADE_STATE_LIST + std::max<std::size_t>(work_items, 1)) * sizeof(cl_uint));
+    // Fills: their pattern is copied when they are enqueued (a non-blocking write's source
+    // would have to outlive this function).
+    ctx.queue.enqueueFillBuffer(state, cl_uint{0}, 0, 2 * sizeof(cl_uint));
+    ctx.queue.enqueueFillBuffer(state, cl_uint{0xffffffffu}, 2 * sizeof(cl_uint), sizeof(cl_uint));
+    return state;
+  });
+}
+
+ShadingKernels& shading_kernels(ProgramEntry& entry) {
+  if (!entry.kernels) {
+    entry.kernels = cl_call([&] {
+      return ShadingKernels{cl::Kernel(entry.program, "shade"),
+                            cl::Kernel(entry.program, "shade_general"),
+                            cl::Kernel(entry.program, "validate_samples")};
     });
-    it = ctx.kernels.emplace(program(), std::move(k)).first;
   }
-  return it->second;
+  return *entry.kernels;
+}
+
+double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan, KernelRole role) {
+  bool& launched = role == KernelRole::General    ? entry.general_launched
+                   : role == KernelRole::Validate ? entry.validate_launched
+                                                  : entry.plain_launched;
+  if (launched) return 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  KernelArgs args;  // no samples: every work-item returns at once, touching no buffer
+  const std::vector<unsigned char> frame(plan.config.precision == Precision::Reference
+                                             ? sizeof(clshade_frame_f64)
+                                             : sizeof(clshade_frame_f32),
+                                         0);
+  args.frame = &frame;
+  cl_call([&] {
+    cl::Buffer state = call_state(ctx, 0);
+    args.state = state();
+    ShadingKernels& k = shading_kernels(entry);
+    cl::Kernel& kernel = role == KernelRole::General    ? k.general
+                         : role == KernelRole::Validate ? k.validate
+                                                        : k.plain;
+    enqueue_kernel(ctx, kernel, plan, args, 1).wait();
+    return 0;
+  });
+  launched = true;
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 cl::Event enqueue_kernel(Context::Impl& ctx, cl::Kernel& k, const Plan& plan, const KernelArgs& a,
@@ -38,13 +87,12 @@ cl::Event enqueue_kernel(Context::Impl& ctx, cl::Kernel& k, const Plan& plan, co
   set_arg(k, i++, a.frame->size(), a.frame->data());
   for (cl_mem m : {a.px, a.py, a.pz, a.nx, a.ny, a.nz, a.material_u32, a.material_u16, a.mask,
                    a.materials, a.lights, a.tile_starts, a.tile_lights, a.rgb, a.ambient, a.diffuse,
-                   a.specular, a.general_list})
+                   a.specular, a.state})
     set_mem(k, i++, m);
   cl::Event event;
   if (work_items == 0) return event;
   cl_call([&] {
-    ctx.queue.enqueueNDRangeKernel(k, cl::NullRange,
-                                   cl::NDRange(round_up(work_items, plan.local_size)),
+    ctx.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global_size(ctx, plan, work_items)),
                                    cl::NDRange(plan.local_size), nullptr, &event);
     return 0;
   });

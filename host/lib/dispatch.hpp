@@ -21,13 +21,29 @@ struct KernelArgs {
   cl_mem materials = nullptr, lights = nullptr;
   cl_mem tile_starts = nullptr, tile_lights = nullptr;
   cl_mem rgb = nullptr, ambient = nullptr, diffuse = nullptr, specular = nullptr;
-  // shade lists here the work-items it leaves to shade_general: (1 + work-items) uints, the
-  // first zero before the dispatch.
-  cl_mem general_list = nullptr;
+  // The call's state (kernels/layout.h, CLSHADE_STATE_*): counts, and the work-items shade
+  // leaves to shade_general.
+  cl_mem state = nullptr;
 };
 
+// A state buffer for a call over `work_items` work-items (kernels/layout.h, CLSHADE_STATE_*),
+// its counts set in queue order.
+cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items);
+
 // The program's kernels, created once per program and kept with it.
-ShadingKernels& shading_kernels(Context::Impl& ctx, cl::Program& program);
+ShadingKernels& shading_kernels(ProgramEntry& entry);
+
+// Launches the program's plain (or general) kernel once over no samples, unless it has been
+// launched in this Context: PoCL compiles a kernel's work-group function at its first launch,
+// about a second, and this keeps that out of a dispatch that is being timed and in the
+// binary stored afterwards. Returns the seconds it took (0 when there was nothing to do).
+enum class KernelRole { Plain, General, Validate };
+double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan, KernelRole role);
+
+// The global size a dispatch of `work_items` is launched with (dispatch.cpp says why CPU grids
+// are never narrow).
+inline constexpr std::size_t kMinimumCpuGrid = 65536;
+std::size_t global_size(const Context::Impl& ctx, const Plan& plan, std::size_t work_items);
 
 // Sets every argument of `kernel` and enqueues it over `work_items`; returns its event.
 // Nothing is enqueued for 0 work-items.

@@ -157,17 +157,20 @@ bool has_nonce(const std::string& options) {
 
 }  // namespace
 
-cl::Program& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
-                         double* build_seconds) {
+ProgramEntry& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                          double* build_seconds, ProgramOrigin* origin) {
   const EntrySource& source = entry_source(entry);
   std::string key = disk_cache::key_text(ctx.info, entry, source.hash, options);
   auto it = ctx.programs.find(key);
   if (it != ctx.programs.end()) {
     disk_cache::count(disk_cache::Event::MemoryHit);
     if (build_seconds) *build_seconds = 0.0;
+    if (origin) *origin = ProgramOrigin::Memory;
     return it->second;
   }
   const auto t0 = std::chrono::steady_clock::now();
+  ProgramEntry made;
+  made.key = key;
   // A build nonce asks for a real compile, and its one-off key would only litter the directory.
   const std::string dir = has_nonce(options) ? std::string() : disk_cache::directory();
   if (!dir.empty()) {
@@ -182,7 +185,9 @@ cl::Program& get_program(Context::Impl& ctx, const std::string& entry, const std
       const double seconds = seconds_since(t0);
       disk_cache::count(disk_cache::Event::DiskLoad, seconds);
       if (build_seconds) *build_seconds = seconds;
-      return ctx.programs.emplace(std::move(key), std::move(*loaded)).first->second;
+      if (origin) *origin = ProgramOrigin::Disk;
+      made.program = std::move(*loaded);
+      return ctx.programs.emplace(std::move(key), std::move(made)).first->second;
     }
     // An invalid entry is rebuilt below and overwritten.
     if (status != disk_cache::LoadStatus::Missing) disk_cache::count(disk_cache::Event::Rejected);
@@ -199,29 +204,19 @@ cl::Program& get_program(Context::Impl& ctx, const std::string& entry, const std
     throw OpenCLError("clBuildProgram(" + entry + ")", e.err(), log, options);
   }
   disk_cache::count(disk_cache::Event::Build, seconds_since(t0));
-  if (!dir.empty() && !disk_cache::stores_deferred()) store_binary(ctx, program, dir, key);
   if (build_seconds) *build_seconds = seconds_since(t0);
-  return ctx.programs.emplace(std::move(key), std::move(program)).first->second;
+  if (origin) *origin = ProgramOrigin::Built;
+  made.program = std::move(program);
+  made.built_here = !dir.empty();
+  return ctx.programs.emplace(std::move(key), std::move(made)).first->second;
 }
 
-namespace disk_cache {
-
-std::size_t store_missing(Context& context) {
-  Context::Impl& ctx = context.impl();
-  const std::string dir = directory();
-  if (dir.empty()) return 0;
-  std::size_t written = 0;
-  for (auto& [key, program] : ctx.programs) {
-    if (has_nonce(key)) continue;
-    std::vector<unsigned char> stored;
-    std::string why;
-    // Checked before reading the binary, which costs a compile on PoCL the first time.
-    if (load(dir, key, stored, &why) == LoadStatus::Loaded) continue;
-    if (store_binary(ctx, program, dir, key)) ++written;
-  }
-  return written;
+bool store_program(Context::Impl& ctx, ProgramEntry& entry) {
+  if (!entry.built_here) return false;
+  entry.built_here = false;  // one try per program: a failure has warned already
+  const std::string dir = disk_cache::directory();
+  if (dir.empty()) return false;
+  return store_binary(ctx, entry.program, dir, entry.key);
 }
-
-}  // namespace disk_cache
 
 }  // namespace clshade

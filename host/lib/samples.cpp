@@ -15,13 +15,17 @@ Vec3Input Vec3Input::planar(const float* x, const float* y, const float* z, std:
   return v;
 }
 
+Vec3Input Vec3Input::planar(Span<const float> x, Span<const float> y, Span<const float> z) {
+  if (x.size != y.size || x.size != z.size) {
+    throw InputError("planar arrays have mismatched lengths: x " + std::to_string(x.size) +
+                     ", y " + std::to_string(y.size) + ", z " + std::to_string(z.size));
+  }
+  return planar(x.data, y.data, z.data, x.size);
+}
+
 Vec3Input Vec3Input::planar(const std::vector<float>& x, const std::vector<float>& y,
                             const std::vector<float>& z) {
-  if (x.size() != y.size() || x.size() != z.size()) {
-    throw InputError("planar arrays have mismatched lengths: x " + std::to_string(x.size()) +
-                     ", y " + std::to_string(y.size()) + ", z " + std::to_string(z.size()));
-  }
-  return planar(x.data(), y.data(), z.data(), x.size());
+  return planar(Span<const float>(x), Span<const float>(y), Span<const float>(z));
 }
 
 Vec3Input Vec3Input::interleaved(const float* data, std::size_t count, std::size_t stride_bytes) {
@@ -76,6 +80,35 @@ Samples SampleBuffer::view() const {
     s.mask_count = mask.size();
   }
   return s;
+}
+
+void OutputBuffer::resize(std::size_t samples, bool terms, bool light_counts, bool double_rgb) {
+  rgb.assign(3 * samples, 0.0f);
+  for (auto* v : {&ambient, &diffuse, &specular}) {
+    if (terms)
+      v->assign(3 * samples, 0.0f);
+    else
+      v->clear();
+  }
+  if (light_counts)
+    lights.assign(samples, 0u);
+  else
+    lights.clear();
+  if (double_rgb)
+    rgb_double.assign(3 * samples, 0.0);
+  else
+    rgb_double.clear();
+}
+
+Outputs OutputBuffer::view() {
+  Outputs o;
+  o.rgb = rgb;
+  if (!ambient.empty()) o.ambient = ambient;
+  if (!diffuse.empty()) o.diffuse = diffuse;
+  if (!specular.empty()) o.specular = specular;
+  if (!lights.empty()) o.lights = lights;
+  if (!rgb_double.empty()) o.rgb_double = rgb_double;
+  return o;
 }
 
 }  // namespace clshade

@@ -16,26 +16,20 @@ SceneBuffers upload_scene(Context::Impl& ctx, const PackedScene& scene) {
   });
 }
 
-cl::Buffer general_list(Context::Impl& ctx, std::size_t work_items) {
-  return cl_call([&] {
-    cl::Buffer list(ctx.context, CL_MEM_READ_WRITE, (1 + work_items) * sizeof(cl_uint));
-    ctx.queue.enqueueFillBuffer(list, cl_uint{0}, 0, sizeof(cl_uint));
-    return list;
-  });
-}
-
-void read_general_count(Context::Impl& ctx, const cl::Buffer& list, cl_uint* count,
-                        std::vector<cl::Event>& reads) {
+void read_counts(Context::Impl& ctx, const cl::Buffer& state, StateCounts* counts,
+                 std::vector<cl::Event>& reads) {
+  static_assert(sizeof(StateCounts) == CLSHADE_STATE_LIST * sizeof(cl_uint), "state layout");
   cl_call([&] {
     reads.emplace_back();
-    ctx.queue.enqueueReadBuffer(list, CL_FALSE, 0, sizeof(cl_uint), count, nullptr, &reads.back());
+    ctx.queue.enqueueReadBuffer(state, CL_FALSE, 0, sizeof(StateCounts), counts, nullptr,
+                                &reads.back());
     return 0;
   });
 }
 
-std::optional<double> shade_plain(const PlainCall& call, const StageInputs& in,
-                                  const StageOutputs& out) {
+PlainResult shade_plain(const PlainCall& call, const StageInputs& in, const StageOutputs& out) {
   Context::Impl& ctx = call.ctx;
+  ShadingKernels& kernels = shading_kernels(call.program);
   KernelArgs base;
   base.dispatch = call.scene.dispatch;
   base.frame = &call.scene.frame;
@@ -64,29 +58,34 @@ std::optional<double> shade_plain(const PlainCall& call, const StageInputs& in,
   Stager stager(ctx, call.plan, in, out, call.memory_budget_bytes, granule);
   const std::size_t chunks = stager.chunk_count();
   std::vector<KernelArgs> args(chunks, base);
-  std::vector<cl::Buffer> lists(chunks);
-  std::vector<cl_uint> leftovers(chunks, 0);
+  std::vector<cl::Buffer> states(chunks);
+  std::vector<StateCounts> counts(chunks);
   std::vector<cl::Event> events, reads;
   for (std::size_t c = 0; c < chunks; ++c) {
     // Staging of chunk c happens on the host while the device works on chunk c - 1.
     stager.stage(c, args[c]);
     args[c].dispatch.tile_base = stager.chunk_first(c);
-    lists[c] = general_list(ctx, args[c].dispatch.count / call.plan.config.lanes);
-    args[c].general_list = lists[c]();
-    events.push_back(enqueue_shading(ctx, call.kernels, call.plan, args[c]));
-    read_general_count(ctx, lists[c], &leftovers[c], reads);
+    states[c] = call_state(ctx, args[c].dispatch.count / call.plan.config.lanes);
+    args[c].state = states[c]();
+    events.push_back(enqueue_shading(ctx, kernels, call.plan, args[c]));
+    read_counts(ctx, states[c], &counts[c], reads);
   }
   cl_call([&] {
     cl::Event::waitForEvents(reads);
     return 0;
   });
+  PlainResult result;
   for (std::size_t c = 0; c < chunks; ++c) {
-    if (leftovers[c] > 0)
-      events.push_back(enqueue_kernel(ctx, call.kernels.general, call.plan, args[c], leftovers[c]));
+    if (counts[c].general > 0) {
+      result.compile_seconds += first_launch(ctx, call.program, call.plan, KernelRole::General);
+      events.push_back(
+          enqueue_kernel(ctx, kernels.general, call.plan, args[c], counts[c].general));
+    }
     stager.read_back(c, events.back());
   }
   stager.finish();
-  return kernel_seconds(ctx, events);
+  result.kernel_seconds = kernel_seconds(ctx, events);
+  return result;
 }
 
 }  // namespace clshade

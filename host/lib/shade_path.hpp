@@ -18,16 +18,18 @@ struct SceneBuffers {
 };
 SceneBuffers upload_scene(Context::Impl& ctx, const PackedScene& scene);
 
-// A list buffer for the plain kernel's leftovers (KernelArgs::general_list), zeroed in queue
-// order, and the non-blocking read of its count into `count`.
-cl::Buffer general_list(Context::Impl& ctx, std::size_t work_items);
-void read_general_count(Context::Impl& ctx, const cl::Buffer& list, cl_uint* count,
-                        std::vector<cl::Event>& reads);
+// The call state's counts (kernels/layout.h), as the host reads them back.
+struct StateCounts {
+  cl_uint general = 0, nonfinite = 0, first_nonfinite = 0;
+};
+// A non-blocking read of them, after the commands enqueued so far.
+void read_counts(Context::Impl& ctx, const cl::Buffer& state, StateCounts* counts,
+                 std::vector<cl::Event>& reads);
 
 struct PlainCall {
   Context::Impl& ctx;
   const Plan& plan;
-  ShadingKernels& kernels;
+  ProgramEntry& program;
   const PackedScene& scene;
   const SceneBuffers& buffers;
   std::size_t memory_budget_bytes = 0;
@@ -36,10 +38,13 @@ struct PlainCall {
   unsigned tile_size = 0;
 };
 
-// Shades `in` into `out`; returns the kernels' device time when the queue can profile.
-// Work-items the plain kernel leaves (several materials, a light 1e-30 or 1e20 away) are
-// shaded by the general kernel, compiled only when some call needs it.
-std::optional<double> shade_plain(const PlainCall& call, const StageInputs& in,
-                                  const StageOutputs& out);
+struct PlainResult {
+  std::optional<double> kernel_seconds;  // when the queue can profile
+  double compile_seconds = 0.0;          // the general kernel's first launch, if this had it
+};
+
+// Shades `in` into `out`. Work-items the plain kernel leaves (several materials, a light 1e-30
+// or 1e20 away) are shaded by the general kernel, compiled only when some call needs it.
+PlainResult shade_plain(const PlainCall& call, const StageInputs& in, const StageOutputs& out);
 
 }  // namespace clshade

@@ -56,44 +56,72 @@ void any_bad(const Vec3Input& v, std::size_t b, std::size_t e, std::uint8_t* bad
   }
 }
 
+// True when some shaded sample of [b, e) has a NaN or infinite coordinate, for planar inputs:
+// one branch-free pass over the six arrays (and the mask) that the compiler vectorises, so that
+// the scan runs at memory speed.
+bool planar_block_has_nonfinite(const Samples& s, std::size_t b, std::size_t e) {
+  const auto* __restrict px = reinterpret_cast<const std::uint32_t*>(s.positions.x);
+  const auto* __restrict py = reinterpret_cast<const std::uint32_t*>(s.positions.y);
+  const auto* __restrict pz = reinterpret_cast<const std::uint32_t*>(s.positions.z);
+  const auto* __restrict nx = reinterpret_cast<const std::uint32_t*>(s.normals.x);
+  const auto* __restrict ny = reinterpret_cast<const std::uint32_t*>(s.normals.y);
+  const auto* __restrict nz = reinterpret_cast<const std::uint32_t*>(s.normals.z);
+  const std::uint8_t* __restrict mask = s.mask;
+  const std::uint32_t m = 0x7f800000u;
+  std::uint32_t acc = 0;
+  if (!mask) {
+    for (std::size_t i = b; i < e; ++i)
+      acc |= ((px[i] & m) == m) | ((py[i] & m) == m) | ((pz[i] & m) == m) | ((nx[i] & m) == m) |
+             ((ny[i] & m) == m) | ((nz[i] & m) == m);
+  } else {
+    for (std::size_t i = b; i < e; ++i)
+      acc |= (((px[i] & m) == m) | ((py[i] & m) == m) | ((pz[i] & m) == m) | ((nx[i] & m) == m) |
+              ((ny[i] & m) == m) | ((nz[i] & m) == m)) &
+             (mask[i] != 0);
+  }
+  return acc != 0;
+}
+
 SliceScan scan_slice(const Samples& s, std::size_t b0, std::size_t b1, std::size_t materials,
                      bool want_box) {
   SliceScan r;
+  const bool planar = s.positions.is_planar() && s.normals.is_planar();
+  // Planar, finite, and nothing else to learn: the usual call is one pass at memory speed.
+  if (planar && !s.has_materials() && !want_box && !planar_block_has_nonfinite(s, b0, b1)) return r;
   std::uint8_t bad[kBlock];
   for (std::size_t b = b0; b < b1; b += kBlock) {
     const std::size_t e = std::min(b1, b + kBlock);
-    std::fill(bad, bad + (e - b), std::uint8_t{0});
-    any_bad(s.positions, b, e, bad);
-    any_bad(s.normals, b, e, bad);
-    if (s.mask)
-      for (std::size_t i = b; i < e; ++i) bad[i - b] &= static_cast<std::uint8_t>(s.mask[i] != 0);
-    std::uint8_t any_bad_here = 0;
-    for (std::size_t i = 0; i < e - b; ++i) any_bad_here |= bad[i];
-    if (any_bad_here) {
+    // The common case, every sample finite, costs one vectorised pass; a block with a
+    // non-finite sample (or interleaved input) is looked at sample by sample.
+    const bool flagged = !planar || planar_block_has_nonfinite(s, b, e);
+    if (flagged) {
+      std::fill(bad, bad + (e - b), std::uint8_t{0});
+      any_bad(s.positions, b, e, bad);
+      any_bad(s.normals, b, e, bad);
       for (std::size_t i = b; i < e; ++i) {
-        if (!bad[i - b]) continue;
-        if (r.nonfinite++ == 0) r.first_nonfinite = i;
+        if (s.mask && s.mask[i] == 0) bad[i - b] = 0;
+        if (bad[i - b] && r.nonfinite++ == 0) r.first_nonfinite = i;
       }
     }
+    auto shaded = [&](std::size_t i) {
+      return !(flagged && bad[i - b]) && !(s.mask && s.mask[i] == 0);
+    };
     // Material indices of shaded, finite samples (a rejected or zeroed sample's index does
     // not matter).
     if (s.has_materials() && r.first_bad_material == std::numeric_limits<std::size_t>::max()) {
       std::uint32_t top = 0;
-      if (s.material_u32) {
-        for (std::size_t i = b; i < e; ++i) {
-          const bool shaded = !bad[i - b] && !(s.mask && s.mask[i] == 0);
-          top = std::max(top, shaded ? s.material_u32[i] : 0u);
-        }
+      if (!flagged && !s.mask) {
+        if (s.material_u32)
+          for (std::size_t i = b; i < e; ++i) top = std::max(top, s.material_u32[i]);
+        else
+          for (std::size_t i = b; i < e; ++i) top = std::max<std::uint32_t>(top, s.material_u16[i]);
       } else {
-        for (std::size_t i = b; i < e; ++i) {
-          const bool shaded = !bad[i - b] && !(s.mask && s.mask[i] == 0);
-          top = std::max<std::uint32_t>(top, shaded ? s.material_u16[i] : 0u);
-        }
+        for (std::size_t i = b; i < e; ++i)
+          if (shaded(i)) top = std::max(top, s.material(i));
       }
       if (top >= materials) {
         for (std::size_t i = b; i < e; ++i) {
-          if (bad[i - b] || (s.mask && s.mask[i] == 0)) continue;
-          if (s.material(i) >= materials) {
+          if (shaded(i) && s.material(i) >= materials) {
             r.first_bad_material = i;
             break;
           }
@@ -102,7 +130,7 @@ SliceScan scan_slice(const Samples& s, std::size_t b0, std::size_t b1, std::size
     }
     if (want_box) {
       for (std::size_t i = b; i < e; ++i) {
-        if (bad[i - b] || (s.mask && s.mask[i] == 0)) continue;
+        if (!shaded(i)) continue;
         float p[3];
         s.positions.get(i, p);
         for (int k = 0; k < 3; ++k) {
@@ -133,7 +161,28 @@ std::string describe_nonfinite(const Samples& s, std::size_t i) {
   return os.str();
 }
 
+template <typename T>
+void check_length(const Span<T>& a, const char* name, std::size_t per_sample, std::size_t n,
+                  const char* unit) {
+  if (!a || a.size >= per_sample * n) return;
+  throw InputError(std::string("Outputs::") + name + " holds " + std::to_string(a.size) + " " +
+                   unit + "; this call needs " + std::to_string(per_sample * n) + " (" +
+                   std::to_string(per_sample) + " per sample for " + std::to_string(n) +
+                   " samples)");
+}
+
 }  // namespace
+
+void check_outputs(const Outputs& out, std::size_t n) {
+  if (n == 0) return;
+  if (!out.rgb && !out.rgb_double) throw InputError("no output array (Outputs::rgb is empty)");
+  check_length(out.rgb, "rgb", 3, n, "floats");
+  check_length(out.ambient, "ambient", 3, n, "floats");
+  check_length(out.diffuse, "diffuse", 3, n, "floats");
+  check_length(out.specular, "specular", 3, n, "floats");
+  check_length(out.lights, "lights", 1, n, "counts");
+  check_length(out.rgb_double, "rgb_double", 3, n, "doubles");
+}
 
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t n) {
   if (out.rgb_double && options.precision != Precision::Reference)
@@ -163,8 +212,7 @@ SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs&
     throw InputError("give either 16-bit or 32-bit material indices, not both");
   if (s.has_materials() && s.material_count != n) mismatch(n, "material indices", s.material_count);
   if (s.mask && s.mask_count != n) mismatch(n, "mask", s.mask_count);
-  if (!out.rgb && !out.rgb_double) throw InputError("no output array (Outputs::rgb is null)");
-  if (out.size < n) mismatch(n, "outputs", out.size);
+  check_outputs(out, n);
 
   const std::size_t materials = scene.materials().size();
   const std::size_t slices = std::max<std::size_t>(1, (n + kBlock - 1) / kBlock);

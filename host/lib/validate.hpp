@@ -25,6 +25,9 @@ struct SampleScan {
   std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
 };
 
+// Output arrays that are missing or too short for `samples` samples.
+void check_outputs(const Outputs& out, std::size_t samples);
+
 // Options that are wrong whatever the samples (culling, output types).
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t samples);
 

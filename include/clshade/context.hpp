@@ -40,26 +40,32 @@ std::vector<DeviceInfo> list_devices();
 // substring of "<platform name> <device name>". Throws DeviceError when nothing matches.
 DeviceInfo select_device(const std::string& selector = "");
 
-// An OpenCL context and in-order queue on one device, with the programs built for it.
-// Move-only; cheap to pass by reference. Not thread-safe: use one Context per thread.
+// An OpenCL context and in-order queue on one device, with the programs built for it. A
+// handle, as cl::Context is: copies share the same context, queue and programs, and the last one
+// releases them, so a Shader can never outlive its Context. A moved-from Context is empty, and
+// any use of it throws Error. A Context may be used from several threads: calls that shade on it
+// run one at a time, in the order they take its lock.
 class Context {
  public:
   explicit Context(const std::string& selector = "");
   ~Context();
+  Context(const Context&);
+  Context& operator=(const Context&);
   Context(Context&&) noexcept;
   Context& operator=(Context&&) noexcept;
-  Context(const Context&) = delete;
-  Context& operator=(const Context&) = delete;
 
+  // Throws Error when the Context is empty (moved from).
   const DeviceInfo& device() const;
+  // False for a moved-from Context.
+  bool valid() const { return impl_ != nullptr; }
 
   struct Impl;
-  Impl& impl() { return *impl_; }
 
  private:
-  explicit Context(std::unique_ptr<Impl> impl);
-  friend class ContextAccess;
-  std::unique_ptr<Impl> impl_;
+  explicit Context(std::shared_ptr<Impl> impl);
+  friend Impl& context_impl(const Context& context);
+  friend Context make_context(std::shared_ptr<Impl> impl);
+  std::shared_ptr<Impl> impl_;
 };
 
 }  // namespace clshade

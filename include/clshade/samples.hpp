@@ -3,9 +3,34 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <type_traits>
 #include <vector>
 
 namespace clshade {
+
+// A pointer and the number of elements it holds: what every output array (and the planar input
+// arrays, where the caller has them) is passed as, so that an array too short for the call is an
+// InputError naming it, never a write past its end. Made from a std::vector (which keeps no
+// ownership: the vector must outlive the call) or from a pointer and a size the caller vouches
+// for.
+template <typename T>
+struct Span {
+  T* data = nullptr;
+  std::size_t size = 0;
+
+  Span() = default;
+  Span(T* d, std::size_t n) : data(d), size(n) {}
+  template <typename U, typename A,
+            typename = std::enable_if_t<std::is_same_v<std::remove_const_t<T>, U>>>
+  Span(std::vector<U, A>& v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit by design
+  template <typename U, typename A,
+            typename = std::enable_if_t<std::is_const_v<T> &&
+                                        std::is_same_v<std::remove_const_t<T>, U>>>
+  Span(const std::vector<U, A>& v) : data(v.data()), size(v.size()) {}  // NOLINT
+
+  bool empty() const { return data == nullptr; }
+  explicit operator bool() const { return data != nullptr; }
+};
 
 // A read-only view of float3 data: either three planar arrays or one interleaved array whose
 // elements are `stride_bytes` apart (12 for xyz, 16 for xyzw, more for a vertex struct).
@@ -18,6 +43,8 @@ struct Vec3Input {
   std::size_t count = 0;
 
   static Vec3Input planar(const float* x, const float* y, const float* z, std::size_t count);
+  // Throws InputError when the three arrays' sizes differ.
+  static Vec3Input planar(Span<const float> x, Span<const float> y, Span<const float> z);
   static Vec3Input planar(const std::vector<float>& x, const std::vector<float>& y,
                           const std::vector<float>& z);
   static Vec3Input interleaved(const float* data, std::size_t count,
@@ -63,19 +90,33 @@ struct SampleBuffer {
 
 // Output arrays: interleaved linear RGB, 3 floats per sample. `rgb` is required; the separate
 // ambient (including emission), diffuse and specular terms are optional. The beauty `rgb` equals
-// their sum, then clamped if the scene asks; the separate terms are never clamped.
+// their sum, then clamped if the scene asks; the separate terms are never clamped. Each array
+// must hold (at least) 3 values per sample, `lights` 1; a shorter one is an InputError that names
+// it, raised before anything is written.
 struct Outputs {
-  float* rgb = nullptr;
-  float* ambient = nullptr;
-  float* diffuse = nullptr;
-  float* specular = nullptr;
-  // Optional: the number of lights evaluated for each sample, one value per sample (every
-  // light without culling; the sample's tile list with ShadeOptions::cull_threshold; 0 for
-  // masked-out and non-finite samples).
-  std::uint32_t* lights = nullptr;
-  std::size_t size = 0;  // samples each array holds (each array is 3 * size floats)
+  Span<float> rgb;
+  Span<float> ambient;
+  Span<float> diffuse;
+  Span<float> specular;
+  // Optional: the number of lights evaluated for each sample (every light without culling; the
+  // sample's tile list with ShadeOptions::cull_threshold; 0 for masked-out and non-finite
+  // samples).
+  Span<std::uint32_t> lights;
   // Precision::Reference only: the full double-precision beauty, 3 doubles per sample.
-  double* rgb_double = nullptr;
+  Span<double> rgb_double;
+};
+
+// Owning storage for Outputs, sized for a number of samples.
+struct OutputBuffer {
+  std::vector<float> rgb, ambient, diffuse, specular;
+  std::vector<std::uint32_t> lights;
+  std::vector<double> rgb_double;
+
+  // The beauty for `samples` samples, and the separate terms, the light counts and the double
+  // beauty when asked for; arrays not asked for are emptied.
+  void resize(std::size_t samples, bool terms = false, bool light_counts = false,
+              bool double_rgb = false);
+  Outputs view();
 };
 
 }  // namespace clshade

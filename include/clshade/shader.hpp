@@ -3,6 +3,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <string>
 
 #include "clshade/context.hpp"
@@ -85,11 +86,14 @@ struct ShadeOptions {
 struct ShadeStats {
   std::size_t samples = 0;
   std::size_t lights = 0;
-  double kernel_seconds = 0.0;  // device time of the shading kernels (event profiling)
-  double total_seconds = 0.0;   // wall time of shade(), transfers included
-  unsigned vector_width = 1;    // samples per work-item that were used
-  // Time to get the program: a build, a load from the on-disk cache (milliseconds), or 0 when
-  // it was already in memory.
+  // Device time of the shading kernels, from event profiling; absent when the queue cannot
+  // profile (an adopted queue created without CL_QUEUE_PROFILING_ENABLE).
+  std::optional<double> kernel_seconds;
+  double total_seconds = 0.0;  // wall time of shade(), transfers included
+  unsigned vector_width = 1;   // samples per work-item that were used
+  // Time this call spent getting its program ready: a build or a load from the on-disk cache,
+  // and the driver's compile at a kernel's first launch; 0 when everything was ready (after
+  // Shader::prepare, say).
   double build_seconds = 0.0;
   std::size_t nonfinite_samples = 0;  // samples shaded as 0 under NonFinitePolicy::ShadeAsZero
 
@@ -102,25 +106,43 @@ struct ShadeStats {
   double cull_seconds = 0.0;  // tiling and light-list construction (in total_seconds)
 };
 
+// What Shader::prepare did to get a program ready.
+struct PrepareStats {
+  enum class Source {
+    Memory,  // already in the Context
+    Disk,    // loaded from the on-disk program cache
+    Built,   // compiled from source
+  };
+  Source source = Source::Memory;
+  double seconds = 0.0;               // the whole preparation, the three below included
+  double build_seconds = 0.0;         // the build from source, or the load from the disk cache
+  double first_launch_seconds = 0.0;  // the driver's compile at the kernels' first launch
+  double store_seconds = 0.0;         // writing the program to the disk cache
+  bool stored = false;                // written to the on-disk cache (with its compiled kernels)
+};
+
 class Shader {
  public:
-  explicit Shader(Context& context);
+  // Shares ownership of `context` (a handle): the Shader stays valid whatever becomes of the
+  // caller's copy. Throws Error for an empty (moved-from) Context.
+  explicit Shader(const Context& context);
 
-  // Shades every sample into `out`. Throws InputError for bad samples (mismatched lengths, a
-  // material index beyond the scene's table, non-finite positions or normals) before anything
-  // is written to `out`.
+  // Shades every sample into `out`. Throws InputError for bad samples (mismatched lengths, an
+  // output array too short, a material index beyond the scene's table, non-finite positions or
+  // normals) before anything is written to `out`.
   ShadeStats shade(const Scene& scene, const Samples& samples, const Outputs& out,
-                   const ShadeOptions& options = {});
+                   const ShadeOptions& options = {}) const;
 
   // Builds (or loads from the caches) the program that shade() would use for this scene and
-  // these options, so the first frame pays no compile. Returns the build time in seconds
-  // (0 when it was already in memory).
-  double prepare(const Scene& scene, const ShadeOptions& options = {});
+  // these options, launches it once on nothing so that the driver compiles what it compiles at
+  // a first launch, and stores it in the on-disk cache: the first frame after it compiles
+  // nothing.
+  PrepareStats prepare(const Scene& scene, const ShadeOptions& options = {}) const;
 
-  Context& context() { return context_; }
+  const Context& context() const { return context_; }
 
  private:
-  Context& context_;
+  Context context_;
 };
 
 const char* to_string(Precision precision);

@@ -52,11 +52,10 @@ int main() {
     clshade::Shader shader(context);
     std::vector<float> rgb(3 * n), ambient(3 * n), diffuse(3 * n), specular(3 * n);
     clshade::Outputs out;
-    out.rgb = rgb.data();
-    out.ambient = ambient.data();
-    out.diffuse = diffuse.data();
-    out.specular = specular.data();
-    out.size = n;
+    out.rgb = rgb;
+    out.ambient = ambient;
+    out.diffuse = diffuse;
+    out.specular = specular;
     const clshade::ShadeStats stats = shader.shade(scene, buffer.view(), out);
     if (stats.samples != n) {
       std::fprintf(stderr, "ShadeStats::samples is %zu, expected %zu\n", stats.samples, n);

@@ -1,0 +1,246 @@
+// The device path: shading buffers that stay on the device, in the caller's command stream.
+// Every buffer is checked against the context and the sample count before anything is enqueued;
+// the samples' finiteness is checked on the device (kernels/shade.cl, validate_samples).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <string>
+
+#include "clshade/errors.hpp"
+#include "clshade/opencl_interop.hpp"
+#include "context_impl.hpp"
+#include "dispatch.hpp"
+#include "light_model.hpp"
+#include "pack.hpp"
+#include "plan.hpp"
+#include "shade_path.hpp"
+#include "shader_call.hpp"
+
+namespace clshade {
+
+struct PendingShade::State {
+  explicit State(const Context& c) : context(c) {}
+  Context context;  // a handle: the queue and the programs outlive the call
+  Context::Impl* ctx = nullptr;
+  std::vector<cl::Buffer> buffers;  // the scene, the state, the padded tail
+  cl::Buffer state;
+  StateCounts counts;
+  std::vector<cl::Event> kernels;
+  cl::Event done;
+  ShadeStats stats;
+  NonFinitePolicy policy = NonFinitePolicy::Reject;
+  std::chrono::steady_clock::time_point t0;
+  bool waited = false;
+};
+
+PendingShade::PendingShade() = default;
+PendingShade::~PendingShade() = default;
+PendingShade::PendingShade(PendingShade&&) noexcept = default;
+PendingShade& PendingShade::operator=(PendingShade&&) noexcept = default;
+PendingShade::PendingShade(std::unique_ptr<State> state) : state_(std::move(state)) {}
+PendingShade make_pending_shade(std::unique_ptr<PendingShade::State> state) {
+  return PendingShade(std::move(state));
+}
+
+cl_event PendingShade::event() const { return state_ && !state_->waited ? state_->done() : nullptr; }
+
+ShadeStats PendingShade::wait() {
+  if (!state_ || state_->waited)
+    throw Error("PendingShade::wait: nothing to wait for (called twice, or on a moved-from one)");
+  State& s = *state_;
+  s.waited = true;
+  cl_call([&] {
+    s.done.wait();
+    return 0;
+  });
+  if (s.counts.nonfinite > 0 && s.policy == NonFinitePolicy::Reject) {
+    throw InputError(std::to_string(s.counts.nonfinite) +
+                     " samples have non-finite positions or normals; the first is sample " +
+                     std::to_string(s.counts.first_nonfinite) + " (nothing was shaded)");
+  }
+  s.stats.nonfinite_samples = s.counts.nonfinite;
+  s.stats.kernel_seconds = kernel_seconds(*s.ctx, s.kernels);
+  s.stats.total_seconds = seconds_since(s.t0);
+  return s.stats;
+}
+
+namespace {
+
+// The buffer's context and size, checked: a buffer of another context, or one too small for
+// `count` elements of `element` bytes, is an InputError naming it.
+void check_buffer(const Context::Impl& ctx, cl_mem m, const char* name, std::size_t count,
+                  std::size_t element, const char* what) {
+  cl_context c = nullptr;
+  std::size_t size = 0;
+  cl_int err = clGetMemObjectInfo(m, CL_MEM_CONTEXT, sizeof(c), &c, nullptr);
+  if (err == CL_SUCCESS) err = clGetMemObjectInfo(m, CL_MEM_SIZE, sizeof(size), &size, nullptr);
+  if (err != CL_SUCCESS)
+    throw InputError(std::string("shade_device: ") + name + " is not a valid buffer (" +
+                     opencl_error_name(err) + ")");
+  if (c != ctx.context())
+    throw InputError(std::string("shade_device: ") + name +
+                     " belongs to another OpenCL context than the shader's; create it in "
+                     "opencl_context(shader.context())");
+  if (size < count * element)
+    throw InputError(std::string("shade_device: ") + name + " holds " + std::to_string(size) +
+                     " bytes; " + std::to_string(count) + " samples need " +
+                     std::to_string(count * element) + " (" + what + ")");
+}
+
+}  // namespace
+
+PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
+                           const DeviceOutputs& out, const ShadeOptions& options,
+                           const std::vector<cl_event>& wait_list) {
+  auto pending = std::make_unique<PendingShade::State>(shader.context());
+  pending->t0 = std::chrono::steady_clock::now();
+  pending->policy = options.nonfinite;
+  Context::Impl& ctx = context_impl(shader.context());
+  if (options.half_storage) throw InputError("shade_device: half storage takes host arrays");
+  if (!std::isfinite(options.cull_threshold))
+    throw InputError("cull threshold " + std::to_string(options.cull_threshold) +
+                     " is not a finite number (a negative one turns culling off)");
+  if (options.cull_threshold >= 0)
+    throw InputError("shade_device: light culling takes host arrays (Shader::shade)");
+  if (options.origin_mode == OriginMode::Auto)
+    throw InputError(
+        "shade_device: OriginMode::Auto needs the positions on the host; give positions "
+        "relative to an origin (OriginMode::Given) instead");
+  const std::size_t n = samples.count;
+  const bool dbl = options.precision == Precision::Reference;
+  const std::size_t real = dbl ? 8 : 4;
+  if (n > 0) {
+    const DeviceBuffer* in[6] = {&samples.px, &samples.py, &samples.pz,
+                                 &samples.nx, &samples.ny, &samples.nz};
+    const char* in_names[6] = {"px", "py", "pz", "nx", "ny", "nz"};
+    for (int i = 0; i < 6; ++i) {
+      if (!*in[i])
+        throw InputError(std::string("shade_device: the ") + in_names[i] + " buffer is null");
+      check_buffer(ctx, in[i]->mem, in_names[i], n, 4, "1 float each");
+    }
+    if (samples.material_u32)
+      check_buffer(ctx, samples.material_u32.mem, "material_u32", n, 4, "1 uint32 each");
+    if (samples.mask) check_buffer(ctx, samples.mask.mem, "mask", n, 1, "1 byte each");
+    if (!out.rgb) throw InputError("shade_device: the rgb output buffer is null");
+    const char* unit = dbl ? "3 doubles each, for precision 'reference'" : "3 floats each";
+    check_buffer(ctx, out.rgb.mem, "rgb", n, 3 * real, unit);
+    if (out.ambient) check_buffer(ctx, out.ambient.mem, "ambient", n, 3 * real, unit);
+    if (out.diffuse) check_buffer(ctx, out.diffuse.mem, "diffuse", n, 3 * real, unit);
+    if (out.specular) check_buffer(ctx, out.specular.mem, "specular", n, 3 * real, unit);
+  }
+  const LightModel lights = derive_lights(scene);
+  const Plan plan = make_plan(ctx.info, options, scene, lights);
+  const std::array<double, 3> origin =
+      options.origin_mode == OriginMode::Given ? options.origin : std::array<double, 3>{0, 0, 0};
+  const PackedScene packed = pack_scene(scene, lights, options.precision, origin, {0, 0, 0});
+
+  std::lock_guard<std::recursive_mutex> lock(ctx.mutex);
+  pending->ctx = &ctx;
+  pending->stats = base_stats(plan, n, lights.lights.size());
+  ReadyProgram program = ready_program(ctx, plan, true);
+  pending->stats.build_seconds = program.seconds() + first_launch(ctx, *program.entry, plan, KernelRole::Validate);
+  ShadingKernels& kernels = shading_kernels(*program.entry);
+  cl_call([&] {
+    const SceneBuffers scene_buffers = upload_scene(ctx, packed);
+    pending->buffers = {scene_buffers.lights, scene_buffers.materials};
+    const std::size_t lanes = plan.config.lanes;
+    const std::size_t whole = n / lanes * lanes, tail = n - whole;
+    KernelArgs args;
+    args.dispatch = packed.dispatch;
+    args.frame = &packed.frame;
+    args.materials = scene_buffers.materials();
+    args.lights = scene_buffers.lights();
+    args.dispatch.flags |= options.nonfinite == NonFinitePolicy::Reject
+                               ? CLSHADE_FLAG_REJECT_NONFINITE
+                               : CLSHADE_FLAG_ZERO_NONFINITE;
+    pending->state = call_state(ctx, (n + lanes - 1) / lanes);
+    args.state = pending->state();
+    std::vector<cl::Event> user_wait;
+    for (cl_event e : wait_list) user_wait.push_back(cl::Event(e, true));
+    if (!user_wait.empty()) ctx.queue.enqueueMarkerWithWaitList(&user_wait);
+    // The whole work-items straight from the caller's buffers, the rest through a work-item's
+    // worth of device buffers padded with background samples. Both are checked before either
+    // is shaded: the validation kernels run first.
+    std::vector<KernelArgs> dispatches;
+    if (whole > 0) {
+      KernelArgs a = args;
+      a.dispatch.count = whole;
+      a.px = samples.px.mem;
+      a.py = samples.py.mem;
+      a.pz = samples.pz.mem;
+      a.nx = samples.nx.mem;
+      a.ny = samples.ny.mem;
+      a.nz = samples.nz.mem;
+      a.material_u32 = samples.material_u32.mem;
+      a.mask = samples.mask.mem;
+      a.rgb = out.rgb.mem;
+      a.ambient = out.ambient.mem;
+      a.diffuse = out.diffuse.mem;
+      a.specular = out.specular.mem;
+      dispatches.push_back(a);
+    }
+    cl_mem user_out[4] = {out.rgb.mem, out.ambient.mem, out.diffuse.mem, out.specular.mem};
+    cl::Buffer tail_out[4];
+    if (tail > 0) {
+      KernelArgs a = args;
+      a.dispatch.count = lanes;
+      a.dispatch.tile_base = whole;  // so that the tail's samples are reported by their index
+      auto padded = [&](cl_mem src, std::size_t elem) {
+        cl::Buffer b(ctx.context, CL_MEM_READ_WRITE, lanes * elem);
+        ctx.queue.enqueueFillBuffer(b, cl_uchar{0}, 0, lanes * elem);
+        if (src) ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
+        pending->buffers.push_back(b);
+        return b();
+      };
+      a.px = padded(samples.px.mem, 4);
+      a.py = padded(samples.py.mem, 4);
+      a.pz = padded(samples.pz.mem, 4);
+      a.nx = padded(samples.nx.mem, 4);
+      a.ny = padded(samples.ny.mem, 4);
+      a.nz = padded(samples.nz.mem, 4);
+      if (samples.material_u32) a.material_u32 = padded(samples.material_u32.mem, 4);
+      // The padding is background, whatever the caller's mask says.
+      std::vector<cl_uchar> pad_mask(lanes, 0);
+      std::fill(pad_mask.begin(), pad_mask.begin() + tail, cl_uchar{1});
+      cl::Buffer m(ctx.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, lanes, pad_mask.data());
+      if (samples.mask) ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
+      pending->buffers.push_back(m);
+      a.mask = m();
+      cl_mem* outs[4] = {&a.rgb, &a.ambient, &a.diffuse, &a.specular};
+      for (int i = 0; i < 4; ++i) {
+        if (!user_out[i]) continue;
+        tail_out[i] = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, 3 * lanes * real);
+        pending->buffers.push_back(tail_out[i]);
+        *outs[i] = tail_out[i]();
+      }
+      dispatches.push_back(a);
+    }
+    for (const KernelArgs& a : dispatches)
+      pending->kernels.push_back(
+          enqueue_kernel(ctx, kernels.validate, plan, a, a.dispatch.count / lanes));
+    for (const KernelArgs& a : dispatches)
+      pending->kernels.push_back(enqueue_shading(ctx, kernels, plan, a));
+    for (const KernelArgs& a : dispatches)
+      pending->kernels.push_back(enqueue_kernel(ctx, kernels.general, plan, a,
+                                                std::max<std::size_t>(a.dispatch.count / lanes, 1)));
+    for (int i = 0; i < 4; ++i) {
+      if (!tail_out[i]()) continue;
+      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0,
+                                  3 * whole * real, 3 * tail * real);
+    }
+    std::vector<cl::Event> reads;
+    read_counts(ctx, pending->state, &pending->counts, reads);
+    pending->done = reads.back();
+    return 0;
+  });
+  return make_pending_shade(std::move(pending));
+}
+
+ShadeStats shade_device(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
+                        const DeviceOutputs& out, const ShadeOptions& options) {
+  if (samples.count == 0) return ShadeStats{};
+  return enqueue_shade(shader, scene, samples, out, options).wait();
+}
+
+}  // namespace clshade
