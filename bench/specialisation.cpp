@@ -449,7 +449,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
     base.precision = mode.precision;
     base.half_storage = mode.half_storage;
     ShadeOptions generic = base;
-    generic.specialise = false;
+    generic.specialise = Specialise::Never;
 
     // The generic program does not depend on the scene: built once per mode for all families.
     progress.step(mode.name + ": generic kernel builds");

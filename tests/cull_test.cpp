@@ -384,7 +384,7 @@ ShadeOptions options_for(const Prepared& p, Precision precision, KernelShape sha
 
 std::string describe(const Prepared& p, const ShadeOptions& o) {
   return std::string(to_string(o.precision)) + " " + to_string(o.shape) +
-         (o.half_storage ? " half" : "") + (o.specialise ? "" : " generic") + ", " +
+         (o.half_storage ? " half" : "") + (o.specialise == Specialise::Never ? " generic" : "") + ", " +
          std::to_string(p.scene->lights().size()) + " lights, " + std::to_string(p.samples.size()) +
          " samples, " +
          (p.image_width ? "image tiles (width " + std::to_string(p.image_width) + ")"
@@ -662,7 +662,7 @@ class CullAgainstUnculled : public testing::TestWithParam<Mode> {
     for (auto& set : sc.sets) {
       Prepared& p = *set;
       ShadeOptions o = options(p);
-      o.specialise = false;
+      o.specialise = Specialise::Never;
       const bool against_reference = precision() == Precision::Precise;
       const std::vector<Shaded> runs = check_thresholds(p, o, kAllThresholds, against_reference);
       // Half the lights are dimmed to 1e-5..1e-2: with 64 lights or more, dozens of bounds far
@@ -705,7 +705,7 @@ TEST_P(CullAgainstUnculled, ZeroThresholdWithoutRangesIsBitIdentical) {
       if (specialise && (lights == 7 || precision() != Precision::Precise)) continue;
       for (auto& set : sweep_case(lights, false).sets) {
         ShadeOptions o = options(*set);
-        o.specialise = specialise;
+        o.specialise = specialise ? Specialise::Always : Specialise::Never;
         const Shaded u = shade(*set->scene, set->samples, o);
         o.cull_threshold = 0.0;
         const Shaded c = shade(*set->scene, set->samples, o);
@@ -862,7 +862,7 @@ class CullEdges : public testing::TestWithParam<Mode> {
  protected:
   ShadeOptions options(const Prepared& p) const {
     ShadeOptions o = options_for(p, GetParam().precision, GetParam().shape);
-    o.specialise = false;
+    o.specialise = Specialise::Never;
     return o;
   }
   std::vector<Shaded> check(Prepared& p, const std::vector<double>& thresholds = kAllThresholds) {
@@ -1205,7 +1205,7 @@ TEST(Cull, EveryTileSizeFrom16To4096) {
     for (unsigned tile = 16; tile <= 4096; tile *= 2) {
       p->tile_size = tile;
       ShadeOptions o = options_for(*p, Precision::Precise, KernelShape::Vector);
-      o.specialise = false;
+      o.specialise = Specialise::Never;
       check_thresholds(*p, o, {0.0, 1.0 / 1024.0}, false);
     }
   }
@@ -1216,7 +1216,7 @@ TEST(Cull, TileSizeZeroIs256) {
   SweepCase& sc = sweep_case(64, true);
   for (auto& set : sc.sets) {
     ShadeOptions o = options_for(*set, Precision::Precise, KernelShape::Vector);
-    o.specialise = false;
+    o.specialise = Specialise::Never;
     o.cull_threshold = 1.0 / 1024.0;
     o.cull_tile_size = 0;
     const Shaded a = shade(*sc.scene, set->samples, o);
@@ -1263,7 +1263,7 @@ TEST(Cull, HalfStorage) {
                      {kThresholds[1], kThresholds[2]});
     for (Precision precision : {Precision::Precise, Precision::Fast}) {
       ShadeOptions o = options_for(*p, precision, KernelShape::Vector);
-      o.specialise = false;
+      o.specialise = Specialise::Never;
       o.half_storage = true;
       check_thresholds(*p, o, kAllThresholds, false);
     }
@@ -1275,7 +1275,7 @@ TEST(Cull, BadTileSizeOrThresholdIsAnInputErrorWithNothingWritten) {
   SweepCase& sc = sweep_case(7, true);
   const Prepared& p = *sc.sets[0];
   auto expect_rejected = [&](ShadeOptions o, const std::string& what) {
-    o.specialise = false;
+    o.specialise = Specialise::Never;
     Shaded r;
     const Outputs out = outputs_of(r, p.samples.size(), false);
     EXPECT_THROW(shader().shade(*sc.scene, p.samples.view(), out, o), InputError) << what;

@@ -183,7 +183,7 @@ class ExtremesBase : public testing::TestWithParam<Mode> {
     o.precision = GetParam().precision;
     o.shape = GetParam().shape;
     o.half_storage = GetParam().half;
-    o.specialise = GetParam().specialise;
+    o.specialise = GetParam().specialise ? Specialise::Always : Specialise::Never;
     return o;
   }
 
@@ -1337,7 +1337,7 @@ TEST(ExtremesBuildOptions, FloatModesFlushDenormalsAndOnlyFastEnablesMad) {
       ShadeOptions o;
       o.precision = w.precision;
       o.half_storage = w.half;
-      o.specialise = specialise;
+      o.specialise = specialise ? Specialise::Always : Specialise::Never;
       const std::string key = new_program_key(ctx, small_scene(), o);
       const std::string opts = options_of_key(key);
       ASSERT_FALSE(opts.empty()) << "no options in the program key:\n" << key;
@@ -1377,7 +1377,7 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
     for (std::size_t s = 0; s < scenes.size(); ++s) {
       ShadeOptions o;
       o.precision = precision;
-      o.specialise = specialise;
+      o.specialise = specialise ? Specialise::Always : Specialise::Never;
       std::string key = new_program_key(ctx, scenes[s], o);
       if (key.empty()) key = generic_key;  // the generic kernel serves every scene
       if (!specialise) generic_key = key;

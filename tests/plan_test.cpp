@@ -20,7 +20,7 @@ Scene base_scene() {
 
 std::string options_of(const Scene& scene, bool specialise = true) {
   ShadeOptions o;
-  o.specialise = specialise;
+  o.specialise = specialise ? Specialise::Always : Specialise::Never;
   return kernel_config(test::context().device(), o, scene, derive_lights(scene)).build_options();
 }
 

@@ -68,7 +68,7 @@ void expect_identical(int combo, const Mode& mode) {
   out.diffuse = spec_d;
   out.specular = spec_s;
   shader.shade(scene, s.view(), out, o);
-  o.specialise = false;
+  o.specialise = Specialise::Never;
   out.rgb = gen;
   out.diffuse = gen_d;
   out.specular = gen_s;

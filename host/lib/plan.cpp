@@ -108,7 +108,7 @@ KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, c
     c.lanes = valid_width(std::max(4u, 2 * native));
     if (c.precision == Precision::Reference) c.lanes = std::max(2u, c.lanes / 2);
   }
-  if (!options.specialise) return c;
+  if (options.specialise == Specialise::Never) return c;
   c.specialised = true;
   c.power = power_model(scene);
   c.ambient = lights.any_ambient;

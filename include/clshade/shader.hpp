@@ -40,6 +40,17 @@ enum class OriginMode {
           // centre of the samples' bounding box, in double, before rounding to float
 };
 
+// A specialised kernel contains only what the scene uses (light kinds, attenuation forms,
+// cones, the specular model, integer shininess): a new feature set costs a build, new light or
+// material values never do. The generic kernel branches at run time and is built once per
+// precision and shape. Both give the same bits for every sample (docs/API.md).
+enum class Specialise {
+  Never,      // always the generic kernel: scenes whose feature set changes every frame
+  WhenReady,  // the specialised kernel once it is built, the generic one until then; the build
+              // runs in the background and no call waits for it (the default)
+  Always,     // the specialised kernel, built first if need be: a call may wait for a compile
+};
+
 struct ShadeOptions {
   Precision precision = Precision::Precise;
   KernelShape shape = KernelShape::Auto;
@@ -55,12 +66,9 @@ struct ShadeOptions {
   std::size_t memory_budget_bytes = 0;
   // Non-zero: a distinct program build that bypasses every cache (for measuring cold builds).
   unsigned build_nonce = 0;
-  // Compile a kernel that contains only what the scene uses (light kinds and counts,
-  // attenuation forms, cones, the specular model, integer shininess); a new feature set costs a
-  // build, new light or material values never do. false: the generic kernel, which branches at
-  // run time and is built once per precision and shape (for scenes whose features change every
-  // frame).
-  bool specialise = true;
+  // Whether to shade with a kernel compiled for what the scene uses (Specialise says when each
+  // choice fits). The results are the same bits either way.
+  Specialise specialise = Specialise::WhenReady;
   NonFinitePolicy nonfinite = NonFinitePolicy::Reject;
   OriginMode origin_mode = OriginMode::None;
   std::array<double, 3> origin{0.0, 0.0, 0.0};  // OriginMode::Given
@@ -147,8 +155,11 @@ class Shader {
 
 const char* to_string(Precision precision);
 const char* to_string(KernelShape shape);
-// Parses "reference", "precise", "fast" (and the shape names); throws InputError otherwise.
+const char* to_string(Specialise specialise);
+// Parses "reference", "precise", "fast" (and the shape and policy names: "auto", "vector",
+// "scalar"; "never", "when-ready", "always"); throws InputError otherwise.
 Precision parse_precision(const std::string& name);
 KernelShape parse_kernel_shape(const std::string& name);
+Specialise parse_specialise(const std::string& name);
 
 }  // namespace clshade
