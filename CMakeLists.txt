@@ -28,7 +28,10 @@ set(CLSHADE_KERNEL_SOURCES
   kernels/math_fast.cl
   kernels/half.cl
   kernels/model.cl
-  kernels/shade.cl)
+  kernels/samples.cl
+  kernels/shade.cl
+  kernels/shade_general.cl
+  kernels/validate_samples.cl)
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_kernels.hpp ${CLSHADE_KERNEL_SOURCES})
 
 set(CLSHADE_SCENE_SOURCES scenes/default.json scenes/many-lights.json)
@@ -53,6 +56,7 @@ add_library(clshade
   host/lib/cull_path.cpp
   host/lib/shader.cpp
   host/lib/interop.cpp
+  host/lib/background.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp
   host/lib/gbuffer_exr.cpp
@@ -74,9 +78,32 @@ target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE OpenImageIO::OpenIma
 target_compile_options(clshade PRIVATE -Wall -Wextra)
 set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The helper that builds programs in the background (host/lib/background.hpp): always built and
+# installed with the library, which looks for it where an install puts it, then in this tree.
+add_executable(clshade-builder host/builder/main.cpp)
+target_include_directories(clshade-builder PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/host/lib
+  ${CMAKE_CURRENT_SOURCE_DIR}/kernels)
+target_compile_definitions(clshade-builder PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120
+  CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
+target_link_libraries(clshade-builder PRIVATE clshade)
+target_compile_options(clshade-builder PRIVATE -Wall -Wextra)
+set_target_properties(clshade-builder PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+install(TARGETS clshade-builder RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/clshade)
+target_compile_definitions(clshade PRIVATE
+  CLSHADE_BUILDER_INSTALLED="${CMAKE_INSTALL_FULL_LIBEXECDIR}/clshade/clshade-builder"
+  CLSHADE_BUILDER_BUILD_TREE="${CMAKE_CURRENT_BINARY_DIR}/clshade-builder")
+
 # Before any add_subdirectory that registers tests (bench/ has a smoke test).
 if(CLSHADE_BUILD_TESTS)
   enable_testing()
+  # The program caches the tests use, in the build tree unless another build's is named: the
+  # sanitizer build shares the Release build's, whose kernels are the same text.
+  set(CLSHADE_TEST_CACHE_ROOT ${CMAKE_BINARY_DIR}/tests/cache CACHE PATH
+    "Program caches (clshade's and PoCL's) for the tests")
+  # Every test runs with these: its caches, and each call's kernel fixed (no background builds,
+  # host/lib/background.hpp), unless the test says otherwise.
+  set(CLSHADE_TEST_ENVIRONMENT "CLSHADE_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/clshade"
+    "POCL_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/pocl" "CLSHADE_BUILDER=wait")
 endif()
 
 if(CLSHADE_BUILD_TOOLS)

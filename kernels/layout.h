@@ -53,7 +53,8 @@ typedef std::uint64_t clshade_u64;
 #define CLSHADE_FLAG_ZERO_NONFINITE 32u
 
 /* The state buffer the kernels share within one call: counts, then the work-items `shade` left
- * to `shade_general`. */
+ * to `shade_general`, each as its index among the call's (tile_base / lanes + its global id), so
+ * that dispatches sharing one state each shade only their own. */
 #define CLSHADE_STATE_GENERAL 0u         /* work-items listed from CLSHADE_STATE_LIST on */
 #define CLSHADE_STATE_NONFINITE 1u       /* shaded samples with a NaN or infinite input */
 #define CLSHADE_STATE_FIRST_NONFINITE 2u /* the first of them (0xffffffff: none) */
@@ -122,7 +123,7 @@ CLSHADE_DEFINE_FRAME(clshade_frame_f64, double);
  * of 2^tile_shift and tile t evaluates, for group g, the lights
  * tile_lights[tile_starts[t (group_count + 1) + g] .. tile_starts[t (group_count + 1) + g + 1]).
  * tile_base is the index of the dispatch's first sample among the call's (in tile order when
- * culling). */
+ * culling), a multiple of the lanes. */
 typedef struct {
   clshade_u64 count;
   clshade_u64 tile_base;

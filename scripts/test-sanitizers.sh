@@ -24,8 +24,12 @@ fi
 # -O1 and line tables only (-g1): most of the build's time went to optimising the tests and
 # writing their debug information, and reports need only file:line. The kernels run in the
 # uninstrumented driver either way.
+# The program caches of the Release build (scripts/test.sh): the kernels are the same text, so
+# what that run compiled is not compiled again here.
+release_build_dir=${CLSHADE_BUILD_DIR:-$repo/build}
 cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined \
+  "-DCLSHADE_TEST_CACHE_ROOT=$release_build_dir/tests/cache"
 cmake --build "$build_dir" --parallel "$(nproc)"
 
 # The consumer tests build an outside, uninstrumented project against this instrumented

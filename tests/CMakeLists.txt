@@ -20,7 +20,6 @@ add_dependencies(clshade_tests clshade-cli)
 # ctest entries: one process per test suite, or per parameter value of a large parameterised
 # suite (tests/cmake/discover_suites.cmake), listed after each build. Each process opens OpenCL
 # once (test::context()); the caches live in the build tree, never in the user's home.
-set(CLSHADE_TEST_CACHE_ROOT ${CMAKE_CURRENT_BINARY_DIR}/cache)
 set(CLSHADE_TEST_LIST ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_list.cmake)
 add_custom_command(OUTPUT ${CLSHADE_TEST_LIST}
   COMMAND ${CMAKE_COMMAND} -DTEST_EXECUTABLE=$<TARGET_FILE:clshade_tests>
@@ -52,4 +51,4 @@ add_test(NAME subdirectory_consumer
     "-DCONSUMER_GENERATOR=${CMAKE_GENERATOR}" -DCONSUMER_CXX_COMPILER=${CMAKE_CXX_COMPILER}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer_test.cmake)
 set_tests_properties(install_consumer subdirectory_consumer PROPERTIES TIMEOUT 600
-  ENVIRONMENT "CLSHADE_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/clshade;POCL_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/pocl")
+  ENVIRONMENT "${CLSHADE_TEST_ENVIRONMENT}")

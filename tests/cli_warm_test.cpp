@@ -31,6 +31,21 @@ bool contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
+// Each precision and storage warms three programs: the scene's kernel, and the general and
+// validation kernels it shares with every scene (Shader::prepare).
+constexpr std::size_t kFilesPerMode = 3;
+
+// The entry among `files` that holds the scene's own program (kernels/shade.cl).
+fs::path scene_entry(const std::vector<fs::path>& files) {
+  for (const fs::path& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (contains(text, "\nentry: shade.cl\n")) return f;
+  }
+  ADD_FAILURE() << "no entry holds shade.cl";
+  return files.empty() ? fs::path() : files[0];
+}
+
 // A scene file and a cache directory of the test's own; `env` points the tool at the cache.
 struct WarmSetup {
   test::TempDir dir;
@@ -50,8 +65,8 @@ TEST(CliWarm, BuildsThenAFollowingRunReportsACacheHit) {
   EXPECT_TRUE(contains(first.output, "stored in")) << first.output;
   EXPECT_TRUE(contains(first.output, "warm: 1 programs, 1 built, 0 cache hits")) << first.output;
   const auto entries = files_in(s.cache);
-  ASSERT_EQ(entries.size(), 1u);
-  EXPECT_EQ(entries[0].extension(), ".clprog");
+  ASSERT_EQ(entries.size(), kFilesPerMode);
+  for (const auto& e : entries) EXPECT_EQ(e.extension(), ".clprog");
 
   CliRun second = test::run_cli("warm --scene " + s.scene, s.env);
   ASSERT_EQ(second.code, 0) << second.output;
@@ -65,8 +80,9 @@ TEST(CliWarm, ShadeLoadsTheProgramWarmStored) {
   WarmSetup s;
   ASSERT_EQ(test::run_cli("warm --scene " + s.scene, s.env).code, 0);
   const auto entries = files_in(s.cache);
-  ASSERT_EQ(entries.size(), 1u);
-  const auto stamp = fs::last_write_time(entries[0]);
+  ASSERT_EQ(entries.size(), kFilesPerMode);
+  std::vector<fs::file_time_type> stamps;
+  for (const auto& e : entries) stamps.push_back(fs::last_write_time(e));
   GBuffer g = render_demo_gbuffer(24, 16, embedded_scene("default").eye());
   const std::string gbuffer = s.dir.file("g.exr");
   save_gbuffer_exr(gbuffer, g);
@@ -76,7 +92,8 @@ TEST(CliWarm, ShadeLoadsTheProgramWarmStored) {
   ASSERT_EQ(shade.code, 0) << shade.output;
   // A program of another key would have been built and stored beside it.
   EXPECT_EQ(files_in(s.cache), entries);
-  EXPECT_EQ(fs::last_write_time(entries[0]), stamp);
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    EXPECT_EQ(fs::last_write_time(entries[i]), stamps[i]) << entries[i];
 }
 
 TEST(CliWarm, AllPrecisionsGiveOneProgramEach) {
@@ -90,7 +107,7 @@ TEST(CliWarm, AllPrecisionsGiveOneProgramEach) {
       << all.output;
   for (const char* p : {"precise/auto", "fast/auto"}) EXPECT_TRUE(contains(all.output, p));
   EXPECT_EQ(contains(all.output, "reference/auto"), fp64) << all.output;
-  EXPECT_EQ(files_in(s.cache).size(), n);
+  EXPECT_EQ(files_in(s.cache).size(), kFilesPerMode * n);
 
   // Half storage is a program of its own for each float precision, and never 'reference'.
   CliRun half = test::run_cli("warm --scene " + s.scene + " --precision all --half", s.env);
@@ -98,7 +115,7 @@ TEST(CliWarm, AllPrecisionsGiveOneProgramEach) {
   EXPECT_TRUE(contains(half.output, "warm: 2 programs, 2 built, 0 cache hits")) << half.output;
   EXPECT_TRUE(contains(half.output, "precise/auto+half")) << half.output;
   EXPECT_FALSE(contains(half.output, "reference")) << half.output;
-  EXPECT_EQ(files_in(s.cache).size(), n + 2);
+  EXPECT_EQ(files_in(s.cache).size(), kFilesPerMode * (n + 2));
 
   CliRun again = test::run_cli("warm --scene " + s.scene + " --precision fast --half", s.env);
   ASSERT_EQ(again.code, 0) << again.output;
@@ -109,8 +126,8 @@ TEST(CliWarm, AnInvalidEntryIsRebuiltAndReplaced) {
   WarmSetup s;
   ASSERT_EQ(test::run_cli("warm --scene " + s.scene, s.env).code, 0);
   const auto entries = files_in(s.cache);
-  ASSERT_EQ(entries.size(), 1u);
-  std::ofstream(entries[0], std::ios::trunc) << "not a program";
+  ASSERT_EQ(entries.size(), kFilesPerMode);
+  std::ofstream(scene_entry(entries), std::ios::trunc) << "not a program";
   CliRun r = test::run_cli("warm --scene " + s.scene, s.env);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(contains(r.output, "(the cache entry was invalid)")) << r.output;
@@ -129,7 +146,7 @@ TEST(CliWarm, TwoProcessesWarmingTogetherLeaveValidEntries) {
   ASSERT_EQ(code, 0) << out;
   const std::size_t n = Context().device().has_fp64 ? 3 : 2;
   const auto entries = files_in(s.cache);
-  EXPECT_EQ(entries.size(), n) << "temporary files left behind, or entries missing";
+  EXPECT_EQ(entries.size(), kFilesPerMode * n) << "temporary files left behind, or entries missing";
   for (const auto& e : entries) EXPECT_EQ(e.extension(), ".clprog") << e;
   CliRun after = test::run_cli("warm --scene " + s.scene + " --precision all", s.env);
   ASSERT_EQ(after.code, 0) << after.output;

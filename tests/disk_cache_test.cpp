@@ -28,27 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 using Bytes = std::vector<unsigned char>;
 
-// Sets an environment variable for one test and puts the old value back.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value)
-      setenv(name, value, 1);
-    else
-      unsetenv(name);
-  }
-  ~ScopedEnv() {
-    if (old_)
-      setenv(name_, old_->c_str(), 1);
-    else
-      unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
+using test::ScopedEnv;
 
 // A cache directory of the test's own.
 struct CacheDir {
@@ -101,6 +81,14 @@ std::string replace_line(std::string key, const std::string& field, const std::s
   return key.replace(begin, end - begin, value);
 }
 
+// The cache entry of the scene's own program (kernels/shade.cl), among `files`.
+fs::path scene_entry(const std::vector<fs::path>& files) {
+  for (const fs::path& f : files)
+    if (key_of(read_bytes(f)).find("\nentry: shade.cl\n") != std::string::npos) return f;
+  ADD_FAILURE() << "no entry for shade.cl among " << files.size() << " files";
+  return files.empty() ? fs::path() : files[0];
+}
+
 // What get_program did during one step.
 struct Delta {
   disk_cache::Counters before = disk_cache::counters();
@@ -137,11 +125,18 @@ const Workload& workload() {
   return w;
 }
 
-// Shading in a context of its own, as a new process would.
+// The programs a call needs, each an entry of the cache: the scene's kernel, and the general and
+// validation kernels (Shader::prepare builds, launches and stores the three).
+constexpr std::size_t kPrograms = 3;
+
+// Shading in a context of its own, as a new process would: prepared first, which is what
+// stores the programs (a call alone leaves the store to a background helper, and the tests run
+// without one).
 Shaded shade_fresh(const ShadeOptions& options = {}) {
   const Workload& w = workload();
   Context ctx;
   Shader shader(ctx);
+  shader.prepare(w.scene, options);
   const std::size_t n = w.samples.size();
   Shaded s;
   for (auto* v : {&s.rgb, &s.ambient, &s.diffuse, &s.specular}) v->assign(3 * n, -1.0f);
@@ -256,20 +251,26 @@ TEST(DiskCache, StoredProgramLoadsInAFreshContextAndShadesBitForBit) {
   CacheDir cache;
   Delta first;
   Shaded built = shade_fresh();
-  EXPECT_EQ(first.builds(), 1u);
+  EXPECT_EQ(first.builds(), kPrograms);
   EXPECT_EQ(first.loads(), 0u);
-  EXPECT_EQ(first.stores(), 1u);
+  EXPECT_EQ(first.stores(), kPrograms);
   expect_same_bits(built, reference);
 
   const auto files = entries(cache.path);
-  ASSERT_EQ(files.size(), 1u);
-  EXPECT_EQ(all_files(cache.path).size(), 1u) << "temporary files left behind";
-  const Bytes file = read_bytes(files[0]);
+  ASSERT_EQ(files.size(), kPrograms);
+  EXPECT_EQ(all_files(cache.path).size(), kPrograms) << "temporary files left behind";
+  const fs::path scene_file = scene_entry(files);
+  const Bytes file = read_bytes(scene_file);
   const std::string key = key_of(file);
-  // Named by the key's stable hash; the key holds everything the binary depends on.
-  EXPECT_EQ(files[0].filename().string(), disk_cache::hex64(disk_cache::fnv1a64(key)) + ".clprog");
+  // Named by the key's stable hash; the key holds everything the binary depends on: the
+  // device's version string carries PoCL's device build hash ("HSTR: ...") and the driver's
+  // the PoCL version.
+  EXPECT_EQ(scene_file.filename().string(),
+            disk_cache::hex64(disk_cache::fnv1a64(key)) + ".clprog");
   const DeviceInfo device = Context().device();
   EXPECT_NE(key.find("\ndevice: " + device.device_name + "\n"), std::string::npos) << key;
+  EXPECT_NE(key.find("\ndevice version: " + device.device_version + "\n"), std::string::npos)
+      << key;
   EXPECT_NE(key.find("\ndriver: " + device.driver_version + "\n"), std::string::npos) << key;
   EXPECT_NE(key.find("\nsource fnv1a64: " +
                      disk_cache::hex64(disk_cache::fnv1a64(kernel_source("shade.cl"))) + "\n"),
@@ -282,22 +283,22 @@ TEST(DiskCache, StoredProgramLoadsInAFreshContextAndShadesBitForBit) {
   Delta second;
   Shaded loaded = shade_fresh();
   EXPECT_EQ(second.builds(), 0u);
-  EXPECT_EQ(second.loads(), 1u);
+  EXPECT_EQ(second.loads(), kPrograms);
   EXPECT_EQ(second.stores(), 0u);
   expect_same_bits(loaded, reference);
-  EXPECT_EQ(read_bytes(files[0]), file) << "a load must not rewrite the entry";
+  EXPECT_EQ(read_bytes(scene_file), file) << "a load must not rewrite the entry";
 }
 
 TEST(DiskCache, CacheDirectoryIsReadAtEachLookup) {
   CacheDir a;
   shade_fresh();
-  EXPECT_EQ(entries(a.path).size(), 1u);
+  EXPECT_EQ(entries(a.path).size(), kPrograms);
   test::TempDir other;
   ScopedEnv b("CLSHADE_CACHE_DIR", other.path().c_str());
   Delta d;
   shade_fresh();
-  EXPECT_EQ(d.builds(), 1u);
-  EXPECT_EQ(entries(other.path()).size(), 1u);
+  EXPECT_EQ(d.builds(), kPrograms);
+  EXPECT_EQ(entries(other.path()).size(), kPrograms);
 }
 
 TEST(DiskCache, MemoryHitsNeedTheSameDriverVersion) {
@@ -307,24 +308,26 @@ TEST(DiskCache, MemoryHitsNeedTheSameDriverVersion) {
   shader.prepare(workload().scene);
   Delta same;
   EXPECT_EQ(shader.prepare(workload().scene).source, PrepareStats::Source::Memory);
-  EXPECT_EQ(same.memory_hits(), 1u);
+  EXPECT_EQ(same.memory_hits(), kPrograms);
   // A driver upgrade inside one context cannot happen, but the key must still tell them apart.
   context_impl(ctx).info.driver_version += "-other";
   Delta changed;
   EXPECT_EQ(shader.prepare(workload().scene).source, PrepareStats::Source::Built);
   EXPECT_EQ(changed.memory_hits(), 0u);
-  EXPECT_EQ(changed.builds(), 1u);
+  EXPECT_EQ(changed.builds(), kPrograms);
 }
 
 TEST(DiskCache, BuildNonceBypassesTheDiskCache) {
   CacheDir cache;
   ShadeOptions o;
   o.build_nonce = 987654321u;
+  shade_fresh();  // the shared kernels, which a nonce leaves alone, are in the cache now
   Delta d;
   shade_fresh(o);
-  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.builds(), 1u);  // the scene's kernel, and only it
   EXPECT_EQ(d.stores(), 0u);
-  EXPECT_FALSE(fs::exists(cache.path));
+  for (const fs::path& f : entries(cache.path))
+    EXPECT_EQ(key_of(read_bytes(f)).find("CLSHADE_BUILD_NONCE"), std::string::npos) << f;
 }
 
 // Entry files anywhere under `dir` (PoCL may keep its own cache there too, under HOME).
@@ -344,7 +347,7 @@ TEST(DiskCache, OffWritesNothingAndReadsNothing) {
   {
     ScopedEnv unset("CLSHADE_CACHE_DIR", nullptr);
     shade_fresh();
-    ASSERT_EQ(entries(tmp.file("clshade")).size(), 1u) << "the default location is not used";
+    ASSERT_EQ(entries(tmp.file("clshade")).size(), kPrograms) << "the default location is not used";
   }
   const auto before = entries_under(tmp.path());
   const auto stamp = fs::last_write_time(before.at(0));
@@ -352,7 +355,7 @@ TEST(DiskCache, OffWritesNothingAndReadsNothing) {
   Delta d;
   expect_same_bits(shade_fresh(), reference);
   EXPECT_EQ(d.loads(), 0u);
-  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.builds(), kPrograms);
   EXPECT_EQ(d.stores(), 0u);
   EXPECT_EQ(entries_under(tmp.path()), before);
   EXPECT_EQ(fs::last_write_time(before.at(0)), stamp);
@@ -374,9 +377,9 @@ TEST(DiskCache, UnwritableDirectoryDoesNotFailShading) {
   Shaded s;
   ASSERT_NO_THROW(s = shade_fresh());
   expect_same_bits(s, reference);
-  EXPECT_EQ(d.builds(), 1u);
+  EXPECT_EQ(d.builds(), kPrograms);
   EXPECT_EQ(d.stores(), 0u);
-  EXPECT_EQ(d.store_failures(), 1u);
+  EXPECT_EQ(d.store_failures(), kPrograms);
   ASSERT_NO_THROW(shade_fresh()) << "nor a second time";
   EXPECT_TRUE(entries_under(tmp.path()).empty());
 }
@@ -477,29 +480,31 @@ TEST_P(DiskCacheDamage, IsDetectedRebuiltAndRewrittenValid) {
   CacheDir cache;
   shade_fresh();
   const auto files = entries(cache.path);
-  ASSERT_EQ(files.size(), 1u);
-  const Bytes good = read_bytes(files[0]);
+  ASSERT_EQ(files.size(), kPrograms);
+  const fs::path scene_file = scene_entry(files);
+  const Bytes good = read_bytes(scene_file);
   const std::string key = key_of(good);
-  write_bytes(files[0], damaged(GetParam(), good));
+  write_bytes(scene_file, damaged(GetParam(), good));
 
+  // The damaged entry is rebuilt; the other two load.
   Delta rebuild;
   Shaded s;
   ASSERT_NO_THROW(s = shade_fresh());
   expect_same_bits(s, reference);
   EXPECT_EQ(rebuild.rejected(), 1u);
-  EXPECT_EQ(rebuild.loads(), 0u);
+  EXPECT_EQ(rebuild.loads(), kPrograms - 1);
   EXPECT_EQ(rebuild.builds(), 1u);
   EXPECT_EQ(rebuild.stores(), 1u);
 
-  const Bytes rewritten = read_bytes(files[0]);
+  const Bytes rewritten = read_bytes(scene_file);
   std::string why;
   auto binary = disk_cache::decode(rewritten, key, &why);
   ASSERT_TRUE(binary) << "the entry was not rewritten valid: " << why;
-  EXPECT_EQ(entries(cache.path).size(), 1u);
+  EXPECT_EQ(entries(cache.path).size(), kPrograms);
 
   Delta reload;
   expect_same_bits(shade_fresh(), reference);
-  EXPECT_EQ(reload.loads(), 1u);
+  EXPECT_EQ(reload.loads(), kPrograms);
   EXPECT_EQ(reload.builds(), 0u);
 }
 
@@ -599,14 +604,16 @@ TEST(DiskCache, TwoContextsBuildingTheSameProgramAtOnceLeaveAValidEntry) {
     ASSERT_TRUE(errors[t].empty()) << errors[t];
     expect_same_bits(results[t], reference);
   }
-  ASSERT_EQ(all_files(cache.path).size(), 1u) << "temporary files left behind";
+  ASSERT_EQ(all_files(cache.path).size(), kPrograms) << "temporary files left behind";
   const auto files = entries(cache.path);
-  ASSERT_EQ(files.size(), 1u);
-  const Bytes file = read_bytes(files[0]);
-  EXPECT_TRUE(disk_cache::decode(file, key_of(file), nullptr));
+  ASSERT_EQ(files.size(), kPrograms);
+  for (const fs::path& f : files) {
+    const Bytes file = read_bytes(f);
+    EXPECT_TRUE(disk_cache::decode(file, key_of(file), nullptr)) << f;
+  }
   Delta reload;
   expect_same_bits(shade_fresh(), reference);
-  EXPECT_EQ(reload.loads(), 1u);
+  EXPECT_EQ(reload.loads(), kPrograms);
 }
 
 }  // namespace

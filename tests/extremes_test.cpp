@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <map>
 #include <memory>
 #include <random>
 #include <set>
@@ -1303,15 +1304,42 @@ std::string options_of_key(const std::string& key) {
   return key.substr(at + tag.size(), end == std::string::npos ? end : end - at - tag.size());
 }
 
-// The key of the program the library uses for `scene` and `o`, or "" when `ctx` had built it
-// before this call (so it cannot be told apart from the others).
-std::string new_program_key(Context& ctx, const Scene& scene, const ShadeOptions& o) {
+// The line `tag: value` of a program key.
+std::string key_field(const std::string& key, const std::string& tag) {
+  const std::size_t at = key.find(tag + ": ");
+  if (at == std::string::npos) return {};
+  const std::size_t begin = at + tag.size() + 2, end = key.find('\n', begin);
+  return key.substr(begin, end == std::string::npos ? end : end - begin);
+}
+
+// The keys of the programs the library uses for `scene` and `o` that `ctx` did not hold before
+// this call, by entry file ("shade.cl", "shade_general.cl", ...).
+std::map<std::string, std::string> new_program_keys(Context& ctx, const Scene& scene,
+                                                    const ShadeOptions& o) {
   std::set<std::string> before;
   for (const auto& kv : context_impl(ctx).programs) before.insert(kv.first);
   Shader(ctx).prepare(scene, o);
+  std::map<std::string, std::string> keys;
   for (const auto& kv : context_impl(ctx).programs)
-    if (!before.count(kv.first)) return kv.first;
-  return {};
+    if (!before.count(kv.first)) keys[key_field(kv.first, "entry")] = kv.first;
+  return keys;
+}
+
+// The key of the scene's (plain) program, or "" when `ctx` had built it before this call.
+std::string new_program_key(Context& ctx, const Scene& scene, const ShadeOptions& o) {
+  const auto keys = new_program_keys(ctx, scene, o);
+  const auto it = keys.find("shade.cl");
+  return it == keys.end() ? std::string() : it->second;
+}
+
+// Puts `program` in the entry of `key`, as if the library had built it: its kernel and
+// first-launch record belong to the program they came from.
+void swap_program(std::map<std::string, ProgramEntry>& programs, const std::string& key,
+                  const cl::Program& program) {
+  ProgramEntry& entry = programs.at(key);
+  entry.program = program;
+  entry.kernel.reset();
+  entry.launched = false;
 }
 
 bool has_flag(const std::string& options, const std::string& flag) {
@@ -1370,49 +1398,52 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
     scenes.push_back(test::random_scene(rng, {2, 3, 3, model, false, 3}));
     samples.push_back(test::random_samples(rng, 1003, 3));
   }
-  const std::string source = kernel_source("shade.cl");
   const std::string mad = " -cl-mad-enable";
+  // The shading kernels a call runs, by entry: the plain one (the scene's, or the generic one)
+  // and the general one (always generic, so built once: later scenes find it in the table);
+  // both are rebuilt for each variant.
+  std::map<std::string, std::string> keys;
   for (bool specialise : {true, false}) {
-    std::string generic_key;
     for (std::size_t s = 0; s < scenes.size(); ++s) {
       ShadeOptions o;
       o.precision = precision;
       o.specialise = specialise ? Specialise::Always : Specialise::Never;
-      std::string key = new_program_key(ctx, scenes[s], o);
-      if (key.empty()) key = generic_key;  // the generic kernel serves every scene
-      if (!specialise) generic_key = key;
-      ASSERT_TRUE(programs.count(key)) << "program not found";
-      const cl::Program original = programs.at(key).program;
-      const std::string built = options_of_key(key);
-      ASSERT_FALSE(built.empty()) << key;
-      std::string no_mad = built;
-      if (const std::size_t at = no_mad.find(mad); at != std::string::npos)
-        no_mad.erase(at, mad.size());
+      for (const auto& kv : new_program_keys(ctx, scenes[s], o)) keys[kv.first] = kv.second;
+      ASSERT_TRUE(keys.count("shade.cl") && keys.count("shade_general.cl")) << "programs not found";
+      std::map<std::string, cl::Program> original;
+      for (const char* entry : {"shade.cl", "shade_general.cl"})
+        original[entry] = programs.at(keys[entry]).program;
+      const std::string built = options_of_key(keys["shade.cl"]);
+      ASSERT_FALSE(built.empty()) << keys["shade.cl"];
+      const bool has_mad = has_flag(built, "-cl-mad-enable");
       struct Variant {
-        std::string name, options, source;
+        std::string name;
+        bool rebuild, mad, contract_off;
       };
       const Variant variants[] = {
-          {"as the library builds it", built, ""},
-          {has_flag(built, "-cl-mad-enable") ? "without -cl-mad-enable" : "with -cl-mad-enable",
-           has_flag(built, "-cl-mad-enable") ? no_mad : built + mad, source},
-          {"with FP_CONTRACT OFF and no -cl-mad-enable", no_mad,
-           "#pragma OPENCL FP_CONTRACT OFF\n" + source},
+          {"as the library builds it", false, has_mad, false},
+          {has_mad ? "without -cl-mad-enable" : "with -cl-mad-enable", true, !has_mad, false},
+          {"with FP_CONTRACT OFF and no -cl-mad-enable", true, false, true},
       };
       std::vector<float> first;
       for (const Variant& v : variants) {
-        if (!v.source.empty()) {
-          cl::Program program(context_impl(ctx).context, v.source);
-          try {
-            program.build(std::vector<cl::Device>{context_impl(ctx).device}, v.options.c_str());
-          } catch (const cl::Error&) {
-            FAIL() << v.name << ": build failed\n"
-                   << program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(context_impl(ctx).device);
+        if (v.rebuild) {
+          for (const char* entry : {"shade.cl", "shade_general.cl"}) {
+            std::string options = options_of_key(keys[entry]);
+            if (const std::size_t at = options.find(mad); at != std::string::npos)
+              options.erase(at, mad.size());
+            if (v.mad) options += mad;
+            const std::string source =
+                (v.contract_off ? "#pragma OPENCL FP_CONTRACT OFF\n" : "") + kernel_source(entry);
+            cl::Program program(context_impl(ctx).context, source);
+            try {
+              program.build(std::vector<cl::Device>{context_impl(ctx).device}, options.c_str());
+            } catch (const cl::Error&) {
+              FAIL() << v.name << ": build of " << entry << " failed\n"
+                     << program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(context_impl(ctx).device);
+            }
+            swap_program(programs, keys[entry], program);
           }
-          // The entry's kernels and first-launch record belong to the program they came from.
-          ProgramEntry& entry = programs.at(key);
-          entry.program = program;
-          entry.kernels.reset();
-          entry.plain_launched = entry.general_launched = entry.validate_launched = false;
         }
         const std::size_t n = samples[s].size();
         std::vector<double> ref(3 * n);
@@ -1420,51 +1451,47 @@ TEST_P(FusedMultiplyAdd, OnOrOffResultsStayWithinTheBound) {
         const std::vector<double> mag = test::term_magnitude(scenes[s], samples[s]);
         const double p = largest_exponent(scenes[s]);
         std::size_t differing = 0, failures = 0;
-        for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar}) {
-          std::vector<float> rgb(3 * n);
-          std::vector<double> rgb_double(precision == Precision::Reference ? 3 * n : 0);
-          Outputs out;
-          out.rgb = rgb;
-          out.rgb_double = rgb_double;
-          ShadeOptions so = o;
-          so.shape = shape;
-          Shader(ctx).shade(scenes[s], samples[s].view(), out, so);
-          for (std::size_t i = 0; i < n; ++i) {
-            if (test::discontinuity_margin(scenes[s], samples[s], i) < 1e-5) continue;
-            for (int c = 0; c < 3; ++c) {
-              const std::size_t k = 3 * i + c;
-              const double got = rgb_double.empty() ? rgb[k] : rgb_double[k];
-              const double a = std::abs(ref[k]);
-              // The mode's bound (ExtremesBase::bound without half storage).
-              const double tol =
-                  precision == Precision::Reference ? 1e-12 * mag[k] + 1e-300
-                  : precision == Precision::Precise
-                      ? 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * a + std::ldexp(1.0, -24)
-                      : (a <= 1.0 ? 1.0 / 1024.0 : 1e-3 * a);
-              if (!(std::abs(got - ref[k]) <= tol) && failures++ < 5)
-                ADD_FAILURE() << v.name << ", " << to_string(shape) << ": sample " << i
-                              << " channel " << c << ": " << got << " vs " << ref[k] << ", bound "
-                              << tol;
-            }
+        // The shape the programs were built for (the default on this device).
+        const KernelShape shape =
+            context_impl(ctx).info.is_gpu ? KernelShape::Scalar : KernelShape::Vector;
+        std::vector<float> rgb(3 * n);
+        std::vector<double> rgb_double(precision == Precision::Reference ? 3 * n : 0);
+        Outputs out;
+        out.rgb = rgb;
+        out.rgb_double = rgb_double;
+        ShadeOptions so = o;
+        so.shape = shape;
+        Shader(ctx).shade(scenes[s], samples[s].view(), out, so);
+        for (std::size_t i = 0; i < n; ++i) {
+          if (test::discontinuity_margin(scenes[s], samples[s], i) < 1e-5) continue;
+          for (int c = 0; c < 3; ++c) {
+            const std::size_t k = 3 * i + c;
+            const double got = rgb_double.empty() ? rgb[k] : rgb_double[k];
+            const double a = std::abs(ref[k]);
+            // The mode's bound (ExtremesBase::bound without half storage).
+            const double tol =
+                precision == Precision::Reference ? 1e-12 * mag[k] + 1e-300
+                : precision == Precision::Precise
+                    ? 64.0 * std::ldexp(1.0, -23) * (1.0 + p) * a + std::ldexp(1.0, -24)
+                    : (a <= 1.0 ? 1.0 / 1024.0 : 1e-3 * a);
+            if (!(std::abs(got - ref[k]) <= tol) && failures++ < 5)
+              ADD_FAILURE() << v.name << ", " << to_string(shape) << ": sample " << i << " channel "
+                            << c << ": " << got << " vs " << ref[k] << ", bound " << tol;
           }
-          if (first.size() < 2 * rgb.size()) {
-            first.insert(first.end(), rgb.begin(), rgb.end());
-          } else {
-            const std::size_t base = shape == KernelShape::Vector ? 0 : rgb.size();
-            for (std::size_t k = 0; k < rgb.size(); ++k) differing += rgb[k] != first[base + k];
-          }
+        }
+        if (first.empty()) {
+          first = rgb;
+        } else {
+          for (std::size_t k = 0; k < rgb.size(); ++k) differing += rgb[k] != first[k];
         }
         EXPECT_EQ(failures, 0u) << v.name;
         std::printf(
             "  %s, %s kernel, %s: %zu of %zu outputs differ in their bits from the "
             "library's build\n",
             to_string(precision), specialise ? "specialised" : "generic", v.name.c_str(), differing,
-            2 * 3 * n);
+            3 * n);
       }
-      ProgramEntry& entry = programs.at(key);
-      entry.program = original;
-      entry.kernels.reset();
-      entry.plain_launched = entry.general_launched = entry.validate_launched = false;
+      for (const auto& kv : original) swap_program(programs, keys[kv.first], kv.second);
     }
   }
 }

@@ -9,14 +9,23 @@ namespace clshade {
 namespace {
 
 TEST(ProgramCache, InlinesEveryEmbeddedIncludeSoTheDriverNeedsNoFiles) {
-  const std::string src = kernel_source("shade.cl");
-  EXPECT_EQ(src.find("#include \""), std::string::npos);
-  // The layout header's structs and both kernels are there.
-  EXPECT_NE(src.find("clshade_light_f32"), std::string::npos);
-  EXPECT_NE(src.find("__kernel void shade("), std::string::npos);
-  EXPECT_NE(src.find("__kernel void shade_general("), std::string::npos);
-  // Line markers keep compiler messages pointing at the real files.
-  EXPECT_NE(src.find("#line 1 \"model.cl\""), std::string::npos);
+  // Each kernel is a program of its own: its entry file holds it and only it.
+  const char* kernels[][2] = {{"shade.cl", "shade"},
+                              {"shade_general.cl", "shade_general"},
+                              {"validate_samples.cl", "validate_samples"}};
+  for (const auto& k : kernels) {
+    const std::string src = kernel_source(k[0]);
+    EXPECT_EQ(src.find("#include \""), std::string::npos) << k[0];
+    // The layout header's structs and the kernel are there.
+    EXPECT_NE(src.find("clshade_light_f32"), std::string::npos) << k[0];
+    EXPECT_NE(src.find(std::string("__kernel void ") + k[1] + "("), std::string::npos) << k[0];
+    for (const auto& other : kernels)
+      if (other[1] != k[1])
+        EXPECT_EQ(src.find(std::string("__kernel void ") + other[1] + "("), std::string::npos)
+            << k[0] << " also holds " << other[1];
+    // Line markers keep compiler messages pointing at the real files.
+    EXPECT_NE(src.find("#line 1 \"model.cl\""), std::string::npos) << k[0];
+  }
 }
 
 TEST(ProgramCache, UnknownKernelFileIsAnError) { EXPECT_THROW(kernel_source("nope.cl"), Error); }
@@ -46,7 +55,8 @@ TEST(ProgramCache, BuildFailureCarriesTheCallTheErrorNameTheOptionsAndTheLog) {
     EXPECT_NE(msg.find("CL_BUILD_PROGRAM_FAILURE"), std::string::npos) << msg;
     EXPECT_NE(msg.find("-DCLSHADE_LANES=5"), std::string::npos) << msg;
     EXPECT_FALSE(e.build_log().empty());
-    EXPECT_NE(e.build_log().find("shade"), std::string::npos) << e.build_log();
+    // The compiler's messages name the kernel file they are about (the #line markers).
+    EXPECT_NE(e.build_log().find("lanes.h"), std::string::npos) << e.build_log();
   }
 }
 

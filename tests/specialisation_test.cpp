@@ -63,11 +63,12 @@ void expect_identical(int combo, const Mode& mode) {
   o.precision = mode.precision;
   o.shape = mode.shape;
   o.half_storage = mode.half;
+  o.specialise = Specialise::Always;
   Outputs out;
   out.rgb = spec;
   out.diffuse = spec_d;
   out.specular = spec_s;
-  shader.shade(scene, s.view(), out, o);
+  EXPECT_TRUE(shader.shade(scene, s.view(), out, o).specialised);
   o.specialise = Specialise::Never;
   out.rgb = gen;
   out.diffuse = gen_d;

@@ -62,6 +62,20 @@ class TempDir {
   std::string path_;
 };
 
+// Sets an environment variable (unsets it for nullptr) for one scope and puts the old value back.
+class ScopedEnv {
+ public:
+  ScopedEnv(const char* name, const char* value);
+  ~ScopedEnv();
+  ScopedEnv(const ScopedEnv&) = delete;
+  ScopedEnv& operator=(const ScopedEnv&) = delete;
+
+ private:
+  std::string name_;
+  bool had_ = false;
+  std::string old_;
+};
+
 // Runs a shell command, returning its exit status; stdout and stderr go to `output`.
 int run_command(const std::string& command, std::string* output = nullptr);
 

@@ -15,6 +15,7 @@
 
 #include <CL/opencl.hpp>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -24,25 +25,24 @@
 
 namespace clshade {
 
-// A shading program's kernels (kernels/shade.cl): `shade` takes the work-items of one material
-// with every light at an ordinary distance and lists the others for `shade_general`;
-// `validate_samples` checks device samples' finiteness.
-struct ShadingKernels {
-  cl::Kernel plain, general, validate;
-};
-
-// A program the Context holds, and what has been done with it: drivers such as PoCL compile a
-// kernel's work-group function at its first launch, and a program binary read before that
-// launch would not hold it.
+// A program the Context holds, each with one kernel (kernels/shade.cl, shade_general.cl or
+// validate_samples.cl), and what has been done with it: drivers such as PoCL compile a kernel's
+// work-group function at its first launch, and a program binary read before that launch would
+// not hold it.
 struct ProgramEntry {
-  std::string key;  // the disk cache's key text
+  std::string key;          // the disk cache's key text
+  std::string kernel_name;  // the entry file's name without ".cl"
   cl::Program program;
-  std::optional<ShadingKernels> kernels;
-  bool plain_launched = false, general_launched = false, validate_launched = false;
+  std::optional<cl::Kernel> kernel;  // created at the first launch, kept with the program
+  bool launched = false;
   bool built_here = false;  // compiled from source in this Context, not yet stored on disk
 };
 
+class BackgroundBuilds;
+
 struct Context::Impl {
+  Impl();  // background.cpp, which knows BackgroundBuilds
+  ~Impl();
   // Held for the whole of a call that uses the queue, the programs or the scratch buffers: a
   // Context may be shared between threads, its OpenCL objects may not.
   std::recursive_mutex mutex;
@@ -57,6 +57,8 @@ struct Context::Impl {
   // Device buffers kept between shade() calls, by slot: a fresh buffer's pages are faulted in
   // by the kernel that first writes them, which on CPU devices cost as much as the shading.
   std::map<int, cl::Buffer> scratch;
+  // Programs being built in the background (background.hpp); last, so that it goes first.
+  std::unique_ptr<BackgroundBuilds> builds;
 };
 
 // The state behind a Context; throws Error for an empty (moved-from) one.

@@ -30,34 +30,28 @@ std::size_t global_size(const Context::Impl& ctx, const Plan& plan, std::size_t 
   return global;
 }
 
-cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items) {
+cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items, cl::CommandQueue* queue) {
+  cl::CommandQueue& q = queue ? *queue : ctx.queue;
   return cl_call([&] {
     cl::Buffer state(ctx.context, CL_MEM_READ_WRITE,
                      (CLSHADE_STATE_LIST + std::max<std::size_t>(work_items, 1)) * sizeof(cl_uint));
     // Fills: their pattern is copied when they are enqueued (a non-blocking write's source
     // would have to outlive this function).
-    ctx.queue.enqueueFillBuffer(state, cl_uint{0}, 0, 2 * sizeof(cl_uint));
-    ctx.queue.enqueueFillBuffer(state, cl_uint{0xffffffffu}, 2 * sizeof(cl_uint), sizeof(cl_uint));
+    q.enqueueFillBuffer(state, cl_uint{0}, 0, 2 * sizeof(cl_uint));
+    q.enqueueFillBuffer(state, cl_uint{0xffffffffu}, 2 * sizeof(cl_uint), sizeof(cl_uint));
     return state;
   });
 }
 
-ShadingKernels& shading_kernels(ProgramEntry& entry) {
-  if (!entry.kernels) {
-    entry.kernels = cl_call([&] {
-      return ShadingKernels{cl::Kernel(entry.program, "shade"),
-                            cl::Kernel(entry.program, "shade_general"),
-                            cl::Kernel(entry.program, "validate_samples")};
-    });
-  }
-  return *entry.kernels;
+cl::Kernel& kernel_of(ProgramEntry& entry) {
+  if (!entry.kernel)
+    entry.kernel = cl_call([&] { return cl::Kernel(entry.program, entry.kernel_name.c_str()); });
+  return *entry.kernel;
 }
 
-double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan, KernelRole role) {
-  bool& launched = role == KernelRole::General    ? entry.general_launched
-                   : role == KernelRole::Validate ? entry.validate_launched
-                                                  : entry.plain_launched;
-  if (launched) return 0.0;
+double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan,
+                    cl::CommandQueue* queue) {
+  if (entry.launched) return 0.0;
   const auto t0 = std::chrono::steady_clock::now();
   KernelArgs args;  // no samples: every work-item returns at once, touching no buffer
   const std::vector<unsigned char> frame(plan.config.precision == Precision::Reference
@@ -66,42 +60,39 @@ double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan, K
                                          0);
   args.frame = &frame;
   cl_call([&] {
-    cl::Buffer state = call_state(ctx, 0);
+    cl::Buffer state = call_state(ctx, 0, queue);
     args.state = state();
-    ShadingKernels& k = shading_kernels(entry);
-    cl::Kernel& kernel = role == KernelRole::General    ? k.general
-                         : role == KernelRole::Validate ? k.validate
-                                                        : k.plain;
-    enqueue_kernel(ctx, kernel, plan, args, 1).wait();
+    enqueue_kernel(ctx, kernel_of(entry), plan, args, 1, queue).wait();
     return 0;
   });
-  launched = true;
+  entry.launched = true;
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
 cl::Event enqueue_kernel(Context::Impl& ctx, cl::Kernel& k, const Plan& plan, const KernelArgs& a,
-                         std::size_t work_items) {
+                         std::size_t work_items, cl::CommandQueue* queue) {
   // The order of kernels/shade.cl's SHADE_PARAMETERS.
   cl_uint i = 0;
   set_arg(k, i++, sizeof(a.dispatch), &a.dispatch);
   set_arg(k, i++, a.frame->size(), a.frame->data());
-  for (cl_mem m : {a.px, a.py, a.pz, a.nx, a.ny, a.nz, a.material_u32, a.material_u16, a.mask,
-                   a.materials, a.lights, a.tile_starts, a.tile_lights, a.rgb, a.ambient, a.diffuse,
-                   a.specular, a.state})
+  for (cl_mem m :
+       {a.px, a.py, a.pz, a.nx, a.ny, a.nz, a.material_u32, a.material_u16, a.mask, a.materials,
+        a.lights, a.tile_starts, a.tile_lights, a.rgb, a.ambient, a.diffuse, a.specular, a.state})
     set_mem(k, i++, m);
   cl::Event event;
   if (work_items == 0) return event;
   cl_call([&] {
-    ctx.queue.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global_size(ctx, plan, work_items)),
-                                   cl::NDRange(plan.local_size), nullptr, &event);
+    (queue ? *queue : ctx.queue)
+        .enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(global_size(ctx, plan, work_items)),
+                              cl::NDRange(plan.local_size), nullptr, &event);
     return 0;
   });
   return event;
 }
 
-cl::Event enqueue_shading(Context::Impl& ctx, ShadingKernels& kernels, const Plan& plan,
+cl::Event enqueue_shading(Context::Impl& ctx, ProgramEntry& plain, const Plan& plan,
                           const KernelArgs& args) {
-  return enqueue_kernel(ctx, kernels.plain, plan, args, args.dispatch.count / plan.config.lanes);
+  return enqueue_kernel(ctx, kernel_of(plain), plan, args, args.dispatch.count / plan.config.lanes);
 }
 
 std::optional<double> kernel_seconds(const Context::Impl& ctx, std::vector<cl::Event>& events) {

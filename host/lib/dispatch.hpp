@@ -27,31 +27,34 @@ struct KernelArgs {
 };
 
 // A state buffer for a call over `work_items` work-items (kernels/layout.h, CLSHADE_STATE_*),
-// its counts set in queue order.
-cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items);
+// its counts set in the order of `queue` (the Context's when null).
+cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items,
+                      cl::CommandQueue* queue = nullptr);
 
-// The program's kernels, created once per program and kept with it.
-ShadingKernels& shading_kernels(ProgramEntry& entry);
+// The program's kernel, created once and kept with it.
+cl::Kernel& kernel_of(ProgramEntry& entry);
 
-// Launches the program's plain (or general) kernel once over no samples, unless it has been
-// launched in this Context: PoCL compiles a kernel's work-group function at its first launch,
-// about a second, and this keeps that out of a dispatch that is being timed and in the
-// binary stored afterwards. Returns the seconds it took (0 when there was nothing to do).
-enum class KernelRole { Plain, General, Validate };
-double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan, KernelRole role);
+// Launches the program's kernel once over no samples, unless it has been launched in this
+// Context: PoCL compiles a kernel's work-group function at its first launch, about a second,
+// and this keeps that out of a dispatch that is being timed and in the binary stored
+// afterwards. Returns the seconds it took (0 when there was nothing to do). `queue`: another
+// queue of the Context's device (a background build's), else the Context's own.
+double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan,
+                    cl::CommandQueue* queue = nullptr);
 
 // The global size a dispatch of `work_items` is launched with (dispatch.cpp says why CPU grids
 // are never narrow).
 inline constexpr std::size_t kMinimumCpuGrid = 65536;
 std::size_t global_size(const Context::Impl& ctx, const Plan& plan, std::size_t work_items);
 
-// Sets every argument of `kernel` and enqueues it over `work_items`; returns its event.
-// Nothing is enqueued for 0 work-items.
+// Sets every argument of `kernel` and enqueues it over `work_items` on `queue` (the Context's
+// when null); returns its event. Nothing is enqueued for 0 work-items.
 cl::Event enqueue_kernel(Context::Impl& ctx, cl::Kernel& kernel, const Plan& plan,
-                         const KernelArgs& args, std::size_t work_items);
+                         const KernelArgs& args, std::size_t work_items,
+                         cl::CommandQueue* queue = nullptr);
 
-// The plain kernel over args.dispatch.count samples (a multiple of the plan's lanes).
-cl::Event enqueue_shading(Context::Impl& ctx, ShadingKernels& kernels, const Plan& plan,
+// A plain kernel over args.dispatch.count samples (a multiple of the plan's lanes).
+cl::Event enqueue_shading(Context::Impl& ctx, ProgramEntry& plain, const Plan& plan,
                           const KernelArgs& args);
 
 // Device time of finished kernels from profiling, or nothing when the queue cannot profile.

@@ -43,7 +43,9 @@ PendingShade make_pending_shade(std::unique_ptr<PendingShade::State> state) {
   return PendingShade(std::move(state));
 }
 
-cl_event PendingShade::event() const { return state_ && !state_->waited ? state_->done() : nullptr; }
+cl_event PendingShade::event() const {
+  return state_ && !state_->waited ? state_->done() : nullptr;
+}
 
 ShadeStats PendingShade::wait() {
   if (!state_ || state_->waited)
@@ -138,9 +140,21 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
   std::lock_guard<std::recursive_mutex> lock(ctx.mutex);
   pending->ctx = &ctx;
   pending->stats = base_stats(plan, n, lights.lights.size());
-  ReadyProgram program = ready_program(ctx, plan, true);
-  pending->stats.build_seconds = program.seconds() + first_launch(ctx, *program.entry, plan, KernelRole::Validate);
-  ShadingKernels& kernels = shading_kernels(*program.entry);
+  // The general kernel is enqueued whatever the plain one lists: the host does not wait to see.
+  const PlainChoice chosen = plain_program(ctx, plan, options.specialise);
+  double build_seconds = chosen.program.seconds();
+  cl::Kernel* shared[2];
+  for (KernelRole role : {KernelRole::General, KernelRole::Validate}) {
+    const ReadyProgram r = ready_program(ctx, plan, role);
+    store_in_background(ctx, plan, r, role);
+    build_seconds += r.seconds();
+    shared[role == KernelRole::General ? 0 : 1] = &kernel_of(*r.entry);
+  }
+  pending->stats.build_seconds = build_seconds;
+  pending->stats.specialised = chosen.specialised;
+  ProgramEntry& plain = *chosen.program.entry;
+  cl::Kernel& general = *shared[0];
+  cl::Kernel& validate = *shared[1];
   cl_call([&] {
     const SceneBuffers scene_buffers = upload_scene(ctx, packed);
     pending->buffers = {scene_buffers.lights, scene_buffers.materials};
@@ -189,7 +203,8 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
       auto padded = [&](cl_mem src, std::size_t elem) {
         cl::Buffer b(ctx.context, CL_MEM_READ_WRITE, lanes * elem);
         ctx.queue.enqueueFillBuffer(b, cl_uchar{0}, 0, lanes * elem);
-        if (src) ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
+        if (src)
+          ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
         pending->buffers.push_back(b);
         return b();
       };
@@ -204,7 +219,8 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
       std::vector<cl_uchar> pad_mask(lanes, 0);
       std::fill(pad_mask.begin(), pad_mask.begin() + tail, cl_uchar{1});
       cl::Buffer m(ctx.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, lanes, pad_mask.data());
-      if (samples.mask) ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
+      if (samples.mask)
+        ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
       pending->buffers.push_back(m);
       a.mask = m();
       cl_mem* outs[4] = {&a.rgb, &a.ambient, &a.diffuse, &a.specular};
@@ -217,17 +233,16 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
       dispatches.push_back(a);
     }
     for (const KernelArgs& a : dispatches)
-      pending->kernels.push_back(
-          enqueue_kernel(ctx, kernels.validate, plan, a, a.dispatch.count / lanes));
+      pending->kernels.push_back(enqueue_kernel(ctx, validate, plan, a, a.dispatch.count / lanes));
     for (const KernelArgs& a : dispatches)
-      pending->kernels.push_back(enqueue_shading(ctx, kernels, plan, a));
+      pending->kernels.push_back(enqueue_shading(ctx, plain, plan, a));
     for (const KernelArgs& a : dispatches)
-      pending->kernels.push_back(enqueue_kernel(ctx, kernels.general, plan, a,
-                                                std::max<std::size_t>(a.dispatch.count / lanes, 1)));
+      pending->kernels.push_back(enqueue_kernel(
+          ctx, general, plan, a, std::max<std::size_t>(a.dispatch.count / lanes, 1)));
     for (int i = 0; i < 4; ++i) {
       if (!tail_out[i]()) continue;
-      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0,
-                                  3 * whole * real, 3 * tail * real);
+      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0, 3 * whole * real,
+                                  3 * tail * real);
     }
     std::vector<cl::Event> reads;
     read_counts(ctx, pending->state, &pending->counts, reads);

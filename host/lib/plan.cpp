@@ -87,6 +87,31 @@ std::string KernelConfig::build_options() const {
   return os.str();
 }
 
+KernelConfig KernelConfig::generic() const {
+  KernelConfig c;
+  c.precision = precision;
+  c.lanes = lanes;
+  c.half_storage = half_storage;
+  // A build nonce is for timing the plain kernel's cold build; the shared kernels stay cached.
+  return c;
+}
+
+const char* Plan::entry(KernelRole role) const {
+  switch (role) {
+    case KernelRole::Plain:
+      return "shade.cl";
+    case KernelRole::General:
+      return "shade_general.cl";
+    case KernelRole::Validate:
+      return "validate_samples.cl";
+  }
+  return "shade.cl";
+}
+
+std::string Plan::options(KernelRole role) const {
+  return role == KernelRole::Plain ? config.build_options() : config.generic().build_options();
+}
+
 KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, const Scene& scene,
                            const LightModel& lights) {
   KernelConfig c;

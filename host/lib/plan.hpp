@@ -41,14 +41,24 @@ struct KernelConfig {
   // The options clBuildProgram gets, in one canonical order; a leading entry file decides the
   // rest of the program's identity (program_cache.hpp).
   std::string build_options() const;
+  // The same configuration without the scene's features: what the general and validation
+  // kernels are built with, whichever kernel shades the plain work-items.
+  KernelConfig generic() const;
 };
 
 // The configuration of the generic or the specialised kernel for `scene`.
 KernelConfig kernel_config(const DeviceInfo& device, const ShadeOptions& options,
                            const Scene& scene, const LightModel& lights);
 
+// A call's kernels, each its own program: the plain kernel (specialised or generic), the general
+// kernel for the work-items the plain one leaves, and the check of device samples.
+enum class KernelRole { Plain, General, Validate };
+
 struct Plan {
   KernelConfig config;
+  // The entry file and the build options of a role's program.
+  const char* entry(KernelRole role) const;
+  std::string options(KernelRole role) const;
   std::size_t local_size = 64;  // work-items per work-group, the same for every dispatch
   // Samples per dispatch are a multiple of this, so that chunks and tiles never split a
   // work-item.

@@ -157,58 +157,87 @@ bool has_nonce(const std::string& options) {
 
 }  // namespace
 
-ProgramEntry& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
-                          double* build_seconds, ProgramOrigin* origin) {
+ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                           double* seconds, ProgramOrigin* origin) {
   const EntrySource& source = entry_source(entry);
   std::string key = disk_cache::key_text(ctx.info, entry, source.hash, options);
+  if (seconds) *seconds = 0.0;
   auto it = ctx.programs.find(key);
   if (it != ctx.programs.end()) {
     disk_cache::count(disk_cache::Event::MemoryHit);
-    if (build_seconds) *build_seconds = 0.0;
     if (origin) *origin = ProgramOrigin::Memory;
-    return it->second;
+    return &it->second;
   }
-  const auto t0 = std::chrono::steady_clock::now();
-  ProgramEntry made;
-  made.key = key;
   // A build nonce asks for a real compile, and its one-off key would only litter the directory.
   const std::string dir = has_nonce(options) ? std::string() : disk_cache::directory();
-  if (!dir.empty()) {
-    std::vector<unsigned char> binary;
-    std::string why;
-    const disk_cache::LoadStatus status = disk_cache::load(dir, key, binary, &why);
-    std::optional<cl::Program> loaded;
-    if (status == disk_cache::LoadStatus::Loaded) {
-      loaded = program_from_binary(ctx, options, binary, &why);
-    }
-    if (loaded) {
-      const double seconds = seconds_since(t0);
-      disk_cache::count(disk_cache::Event::DiskLoad, seconds);
-      if (build_seconds) *build_seconds = seconds;
-      if (origin) *origin = ProgramOrigin::Disk;
-      made.program = std::move(*loaded);
-      return ctx.programs.emplace(std::move(key), std::move(made)).first->second;
-    }
-    // An invalid entry is rebuilt below and overwritten.
-    if (status != disk_cache::LoadStatus::Missing) disk_cache::count(disk_cache::Event::Rejected);
+  if (dir.empty()) return nullptr;
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<unsigned char> binary;
+  std::string why;
+  const disk_cache::LoadStatus status = disk_cache::load(dir, key, binary, &why);
+  if (status == disk_cache::LoadStatus::Missing) return nullptr;
+  std::optional<cl::Program> loaded;
+  if (status == disk_cache::LoadStatus::Loaded)
+    loaded = program_from_binary(ctx, options, binary, &why);
+  if (!loaded) {
+    // An invalid entry is rebuilt by get_program and overwritten.
+    disk_cache::count(disk_cache::Event::Rejected);
+    return nullptr;
   }
-  cl::Program program = cl_call([&] { return cl::Program(ctx.context, source.text); });
+  const double t = seconds_since(t0);
+  disk_cache::count(disk_cache::Event::DiskLoad, t);
+  if (seconds) *seconds = t;
+  if (origin) *origin = ProgramOrigin::Disk;
+  ProgramEntry made;
+  made.key = key;
+  made.kernel_name = entry.substr(0, entry.rfind('.'));
+  made.program = std::move(*loaded);
+  return &ctx.programs.emplace(std::move(key), std::move(made)).first->second;
+}
+
+cl::Program build_program(const cl::Context& context, const cl::Device& device,
+                          const std::string& entry, const std::string& options) {
+  const EntrySource& source = entry_source(entry);
+  cl::Program program = cl_call([&] { return cl::Program(context, source.text); });
   try {
-    program.build(std::vector<cl::Device>{ctx.device}, options.c_str());
+    program.build(std::vector<cl::Device>{device}, options.c_str());
   } catch (const cl::Error& e) {
     std::string log;
     try {
-      log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(ctx.device);
+      log = program.getBuildInfo<CL_PROGRAM_BUILD_LOG>(device);
     } catch (const cl::Error&) {
     }
     throw OpenCLError("clBuildProgram(" + entry + ")", e.err(), log, options);
   }
-  disk_cache::count(disk_cache::Event::Build, seconds_since(t0));
-  if (build_seconds) *build_seconds = seconds_since(t0);
-  if (origin) *origin = ProgramOrigin::Built;
+  return program;
+}
+
+std::string program_key(const Context::Impl& ctx, const std::string& entry,
+                        const std::string& options) {
+  return disk_cache::key_text(ctx.info, entry, entry_source(entry).hash, options);
+}
+
+ProgramEntry& add_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                          cl::Program program, bool built_here) {
+  ProgramEntry made;
+  made.key = program_key(ctx, entry, options);
+  made.kernel_name = entry.substr(0, entry.rfind('.'));
   made.program = std::move(program);
-  made.built_here = !dir.empty();
-  return ctx.programs.emplace(std::move(key), std::move(made)).first->second;
+  made.built_here = built_here && !has_nonce(options) && !disk_cache::directory().empty();
+  const std::string key = made.key;
+  return ctx.programs.insert_or_assign(key, std::move(made)).first->second;
+}
+
+ProgramEntry& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                          double* seconds, ProgramOrigin* origin) {
+  if (ProgramEntry* found = find_program(ctx, entry, options, seconds, origin)) return *found;
+  const auto t0 = std::chrono::steady_clock::now();
+  cl::Program program = build_program(ctx.context, ctx.device, entry, options);
+  const double t = seconds_since(t0);
+  disk_cache::count(disk_cache::Event::Build, t);
+  if (seconds) *seconds = t;
+  if (origin) *origin = ProgramOrigin::Built;
+  return add_program(ctx, entry, options, std::move(program), true);
 }
 
 bool store_program(Context::Impl& ctx, ProgramEntry& entry) {

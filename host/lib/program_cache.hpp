@@ -14,12 +14,28 @@ std::string kernel_source(const std::string& entry);
 // Where get_program found its program.
 enum class ProgramOrigin { Memory, Disk, Built };
 
-// The program built from kernel_source(entry) with `options`: from the context's memory, else
-// from the on-disk cache (disk_cache.hpp), else built. Build failures throw OpenCLError carrying
-// the build log and the options. A program built from source is stored on disk by
-// store_program, once its kernels have been launched.
+// The program built from kernel_source(entry) with `options`, from the context's memory or the
+// on-disk cache (disk_cache.hpp); null when neither holds it. `seconds`: what the lookup cost.
+ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                           double* seconds = nullptr, ProgramOrigin* origin = nullptr);
+
+// find_program, else a build from source. Build failures throw OpenCLError carrying the build
+// log and the options. A program built from source is stored on disk by store_program, once
+// its kernel has been launched.
 ProgramEntry& get_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
                           double* seconds = nullptr, ProgramOrigin* origin = nullptr);
+
+// A build from source, touching no cache: clBuildProgram may run on any thread.
+cl::Program build_program(const cl::Context& context, const cl::Device& device,
+                          const std::string& entry, const std::string& options);
+
+// The key the caches know a program by.
+std::string program_key(const Context::Impl& ctx, const std::string& entry,
+                        const std::string& options);
+
+// Puts a program built elsewhere (a background build) in the context's table, replacing any.
+ProgramEntry& add_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
+                          cl::Program program, bool built_here);
 
 // Writes the entry's binary to the on-disk cache if it was built here and the cache is on;
 // true when it was written. A failure warns once and never throws: a cache that cannot be

@@ -2,6 +2,9 @@
 
 #include <vector>
 
+#include "dispatch.hpp"
+#include "shader_call.hpp"
+
 namespace clshade {
 
 SceneBuffers upload_scene(Context::Impl& ctx, const PackedScene& scene) {
@@ -29,7 +32,6 @@ void read_counts(Context::Impl& ctx, const cl::Buffer& state, StateCounts* count
 
 PlainResult shade_plain(const PlainCall& call, const StageInputs& in, const StageOutputs& out) {
   Context::Impl& ctx = call.ctx;
-  ShadingKernels& kernels = shading_kernels(call.program);
   KernelArgs base;
   base.dispatch = call.scene.dispatch;
   base.frame = &call.scene.frame;
@@ -67,7 +69,7 @@ PlainResult shade_plain(const PlainCall& call, const StageInputs& in, const Stag
     args[c].dispatch.tile_base = stager.chunk_first(c);
     states[c] = call_state(ctx, args[c].dispatch.count / call.plan.config.lanes);
     args[c].state = states[c]();
-    events.push_back(enqueue_shading(ctx, kernels, call.plan, args[c]));
+    events.push_back(enqueue_shading(ctx, call.program, call.plan, args[c]));
     read_counts(ctx, states[c], &counts[c], reads);
   }
   cl_call([&] {
@@ -75,11 +77,17 @@ PlainResult shade_plain(const PlainCall& call, const StageInputs& in, const Stag
     return 0;
   });
   PlainResult result;
+  ProgramEntry* general = nullptr;  // built or loaded only when some work-item needs it
   for (std::size_t c = 0; c < chunks; ++c) {
     if (counts[c].general > 0) {
-      result.compile_seconds += first_launch(ctx, call.program, call.plan, KernelRole::General);
+      if (!general) {
+        const ReadyProgram r = ready_program(ctx, call.plan, KernelRole::General);
+        store_in_background(ctx, call.plan, r, KernelRole::General);
+        result.compile_seconds += r.seconds();
+        general = r.entry;
+      }
       events.push_back(
-          enqueue_kernel(ctx, kernels.general, call.plan, args[c], counts[c].general));
+          enqueue_kernel(ctx, kernel_of(*general), call.plan, args[c], counts[c].general));
     }
     stager.read_back(c, events.back());
   }

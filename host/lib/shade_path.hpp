@@ -29,7 +29,7 @@ void read_counts(Context::Impl& ctx, const cl::Buffer& state, StateCounts* count
 struct PlainCall {
   Context::Impl& ctx;
   const Plan& plan;
-  ProgramEntry& program;
+  ProgramEntry& program;  // the plain kernel's
   const PackedScene& scene;
   const SceneBuffers& buffers;
   std::size_t memory_budget_bytes = 0;

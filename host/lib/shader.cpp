@@ -6,6 +6,7 @@
 #include <chrono>
 #include <mutex>
 
+#include "background.hpp"
 #include "clshade/errors.hpp"
 #include "context_impl.hpp"
 #include "cull_path.hpp"
@@ -73,12 +74,60 @@ ShadeStats base_stats(const Plan& plan, std::size_t samples, std::size_t lights)
   return stats;
 }
 
-ReadyProgram ready_program(Context::Impl& ctx, const Plan& plan, bool both_kernels) {
+ReadyProgram ready_program(Context::Impl& ctx, const Plan& plan, KernelRole role) {
   ReadyProgram r;
-  r.entry = &get_program(ctx, "shade.cl", plan.config.build_options(), &r.build_seconds, &r.origin);
-  r.launch_seconds = first_launch(ctx, *r.entry, plan, KernelRole::Plain);
-  if (both_kernels) r.launch_seconds += first_launch(ctx, *r.entry, plan, KernelRole::General);
+  r.entry = &get_program(ctx, plan.entry(role), plan.options(role), &r.build_seconds, &r.origin);
+  r.launch_seconds = first_launch(ctx, *r.entry, plan);
   return r;
+}
+
+void store_in_background(Context::Impl& ctx, const Plan& plan, const ReadyProgram& r,
+                         KernelRole role) {
+  if (r.origin != ProgramOrigin::Built || !r.entry->built_here) return;
+  if (builder_setting().mode != BuildMode::Process) return;
+  r.entry->built_here = false;
+  BuildJob job{plan.entry(role), plan.options(role), plan, true};
+  background_builds(ctx).request(job);
+}
+
+PlainChoice plain_program(Context::Impl& ctx, const Plan& plan, Specialise policy) {
+  PlainChoice c{{}, plan, plan.config.specialised};
+  const std::string entry = plan.entry(KernelRole::Plain),
+                    options = plan.options(KernelRole::Plain);
+  if (plan.config.specialised && policy == Specialise::WhenReady &&
+      builder_setting().mode != BuildMode::Wait) {
+    BackgroundBuilds& builds = background_builds(ctx);
+    const std::string key = program_key(ctx, entry, options);
+    ProgramEntry* ready = nullptr;
+    double seconds = 0;
+    ProgramOrigin origin = ProgramOrigin::Memory;
+    if (!builds.pending(key)) {
+      ready = find_program(ctx, entry, options, &seconds, &origin);
+      if (!ready) {
+        const auto t0 = std::chrono::steady_clock::now();
+        ready = builds.take(key);
+        seconds = seconds_since(t0);  // a load, or a build from the driver's cache
+      }
+    }
+    if (ready) {
+      c.program.entry = ready;
+      c.program.origin = origin;
+      c.program.build_seconds = seconds;
+      c.program.launch_seconds = first_launch(ctx, *ready, plan);
+      return c;
+    }
+    builds.request(BuildJob{entry, options, plan, false});
+    c.plan.config = plan.config.generic();
+    c.specialised = false;
+  }
+  c.program = ready_program(ctx, c.plan, KernelRole::Plain);
+  store_in_background(ctx, c.plan, c.program, KernelRole::Plain);
+  return c;
+}
+
+std::string Shader::kernel_options(const Scene& scene, const ShadeOptions& options) const {
+  const Context::Impl& ctx = context_impl(context_);
+  return make_plan(ctx.info, options, scene, derive_lights(scene)).options(KernelRole::Plain);
 }
 
 Shader::Shader(const Context& context) : context_(context) { context_impl(context_); }
@@ -88,17 +137,26 @@ PrepareStats Shader::prepare(const Scene& scene, const ShadeOptions& options) co
   Context::Impl& ctx = context_impl(context_);
   std::lock_guard<std::recursive_mutex> lock(ctx.mutex);
   const Plan plan = make_plan(ctx.info, options, scene, derive_lights(scene));
-  // Both kernels: a call whose samples need the general kernel then compiles nothing either.
-  ReadyProgram r = ready_program(ctx, plan, true);
+  // Every kernel a call may launch: the first shade after this compiles nothing, whether its
+  // samples need the general kernel or come from device buffers.
   PrepareStats stats;
-  stats.source = r.origin == ProgramOrigin::Memory ? PrepareStats::Source::Memory
-                 : r.origin == ProgramOrigin::Disk ? PrepareStats::Source::Disk
-                                                   : PrepareStats::Source::Built;
-  stats.build_seconds = r.build_seconds;
-  stats.first_launch_seconds = r.launch_seconds;
-  const auto t_store = std::chrono::steady_clock::now();
-  stats.stored = store_program(ctx, *r.entry);
-  if (stats.stored) stats.store_seconds = seconds_since(t_store);
+  bool first = true;
+  for (KernelRole role : {KernelRole::Plain, KernelRole::General, KernelRole::Validate}) {
+    const ReadyProgram r = ready_program(ctx, plan, role);
+    if (first) {
+      stats.source = r.origin == ProgramOrigin::Memory ? PrepareStats::Source::Memory
+                     : r.origin == ProgramOrigin::Disk ? PrepareStats::Source::Disk
+                                                       : PrepareStats::Source::Built;
+      first = false;
+    }
+    stats.build_seconds += r.build_seconds;
+    stats.first_launch_seconds += r.launch_seconds;
+    const auto t_store = std::chrono::steady_clock::now();
+    if (store_program(ctx, *r.entry)) {
+      stats.stored = true;
+      stats.store_seconds += seconds_since(t_store);
+    }
+  }
   stats.seconds = seconds_since(t0);
   return stats;
 }
@@ -122,10 +180,12 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
   std::lock_guard<std::recursive_mutex> lock(ctx.mutex);
   ShadeStats stats = base_stats(plan, n, lights.lights.size());
   stats.nonfinite_samples = scan.nonfinite;
-  ReadyProgram program = ready_program(ctx, plan, false);
-  stats.build_seconds = program.seconds();
+  const PlainChoice chosen = plain_program(ctx, plan, options.specialise);
+  stats.build_seconds = chosen.program.seconds();
+  stats.specialised = chosen.specialised;
   const SceneBuffers buffers = upload_scene(ctx, packed);
-  const PlainCall call{ctx, plan, *program.entry, packed, buffers, options.memory_budget_bytes};
+  const PlainCall call{ctx,    chosen.plan, *chosen.program.entry,
+                       packed, buffers,     options.memory_budget_bytes};
   const std::uint8_t* mask = scan.mask.empty() ? nullptr : scan.mask.data();
   StageOutputs staged_out;
   staged_out.rgb = out.rgb.data;
@@ -152,16 +212,10 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
     const bool relative = options.origin_mode == OriginMode::Given || origin.host_rebase;
     const Scene frame_scene = relative ? moved(scene, origin.scene) : scene;
     const CulledCall culled{call, frame_scene, lights, options};
-    result = shade_culled(culled, samples, mask, scan, origin.host_rebase, origin.scene, out, stats);
+    result =
+        shade_culled(culled, samples, mask, scan, origin.host_rebase, origin.scene, out, stats);
   }
   stats.build_seconds += result.compile_seconds;
-  // A program built here goes to the on-disk cache now that its kernels have run, so that the
-  // binary holds their compiled work-group functions.
-  if (program.entry->built_here) {
-    const auto ts = std::chrono::steady_clock::now();
-    store_program(ctx, *program.entry);
-    stats.build_seconds += seconds_since(ts);
-  }
   stats.kernel_seconds = result.kernel_seconds;
   stats.total_seconds = seconds_since(t0);
   return stats;

@@ -99,6 +99,9 @@ struct ShadeStats {
   std::optional<double> kernel_seconds;
   double total_seconds = 0.0;  // wall time of shade(), transfers included
   unsigned vector_width = 1;   // samples per work-item that were used
+  // Whether the scene's specialised kernel shaded (ShadeOptions::specialise): false for the
+  // generic kernel, which Specialise::WhenReady uses while the specialised one builds.
+  bool specialised = false;
   // Time this call spent getting its program ready: a build or a load from the on-disk cache,
   // and the driver's compile at a kernel's first launch; 0 when everything was ready (after
   // Shader::prepare, say).
@@ -114,14 +117,15 @@ struct ShadeStats {
   double cull_seconds = 0.0;  // tiling and light-list construction (in total_seconds)
 };
 
-// What Shader::prepare did to get a program ready.
+// What Shader::prepare did to get a call's programs ready: the scene's (plain) kernel, and the
+// shared general and validation kernels, which are built once per precision and shape.
 struct PrepareStats {
   enum class Source {
     Memory,  // already in the Context
     Disk,    // loaded from the on-disk program cache
     Built,   // compiled from source
   };
-  Source source = Source::Memory;
+  Source source = Source::Memory;     // where the scene's kernel came from
   double seconds = 0.0;               // the whole preparation, the three below included
   double build_seconds = 0.0;         // the build from source, or the load from the disk cache
   double first_launch_seconds = 0.0;  // the driver's compile at the kernels' first launch
@@ -146,6 +150,11 @@ class Shader {
   // a first launch, and stores it in the on-disk cache: the first frame after it compiles
   // nothing.
   PrepareStats prepare(const Scene& scene, const ShadeOptions& options = {}) const;
+
+  // The OpenCL build options of the kernel a call with this scene and these options compiles
+  // (the specialised one unless Specialise::Never): what the program caches key on, for tools
+  // and diagnostics. Scenes with the same options share one program.
+  std::string kernel_options(const Scene& scene, const ShadeOptions& options = {}) const;
 
   const Context& context() const { return context_; }
 

@@ -1,0 +1,294 @@
+#include "background.hpp"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdlib>
+#include <cstring>
+
+#include "clshade/errors.hpp"
+#include "disk_cache.hpp"
+#include "dispatch.hpp"
+#include "program_cache.hpp"
+
+extern char** environ;
+
+namespace clshade {
+
+namespace {
+
+bool executable(const std::string& path) {
+  return !path.empty() && ::access(path.c_str(), X_OK) == 0;
+}
+
+// Where the build put the helper, then where an install puts it (CMakeLists.txt sets both).
+std::string default_helper() {
+#ifdef CLSHADE_BUILDER_INSTALLED
+  if (executable(CLSHADE_BUILDER_INSTALLED)) return CLSHADE_BUILDER_INSTALLED;
+#endif
+#ifdef CLSHADE_BUILDER_BUILD_TREE
+  if (executable(CLSHADE_BUILDER_BUILD_TREE)) return CLSHADE_BUILDER_BUILD_TREE;
+#endif
+  return {};
+}
+
+}  // namespace
+
+BuilderSetting builder_setting() {
+  BuilderSetting s;
+  const char* v = std::getenv("CLSHADE_BUILDER");
+  const std::string value = v ? v : "";
+  if (value == "wait") {
+    s.mode = BuildMode::Wait;
+  } else if (value == "thread") {
+    s.mode = BuildMode::Thread;
+  } else {
+    s.helper = value.empty() ? default_helper() : value;
+  }
+  return s;
+}
+
+Context::Impl::Impl() = default;
+Context::Impl::~Impl() = default;
+
+BackgroundBuilds& background_builds(Context::Impl& ctx) {
+  if (!ctx.builds) ctx.builds = std::make_unique<BackgroundBuilds>(ctx);
+  return *ctx.builds;
+}
+
+BackgroundBuilds::BackgroundBuilds(Context::Impl& ctx) : ctx_(ctx) {}
+
+BackgroundBuilds::~BackgroundBuilds() {
+  for (std::thread& t : threads_) t.join();
+  for (auto& kv : jobs_) {
+    if (kv.second.notify_fd >= 0) ::close(kv.second.notify_fd);
+    if (kv.second.pid > 0) ::waitpid(kv.second.pid, nullptr, WNOHANG);
+  }
+}
+
+void BackgroundBuilds::request(const BuildJob& job) {
+  const std::string key = program_key(ctx_, job.entry, job.options);
+  if (jobs_.count(key)) return;
+  Job& j = jobs_[key];
+  j.build = job;
+  queue_.push_back(key);
+  pump();
+}
+
+bool BackgroundBuilds::pending(const std::string& key) {
+  pump();
+  auto it = jobs_.find(key);
+  if (it == jobs_.end()) return false;
+  std::lock_guard<std::mutex> lock(done_mutex_);
+  return it->second.state == State::Queued || it->second.state == State::Building;
+}
+
+ProgramEntry* BackgroundBuilds::take(const std::string& key) {
+  pump();
+  auto it = jobs_.find(key);
+  if (it == jobs_.end()) return nullptr;
+  Job& job = it->second;
+  State state;
+  {
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    state = job.state;
+  }
+  if (state != State::Done) return nullptr;
+  ProgramEntry* entry = nullptr;
+  if (job.by_process) {
+    // The helper stored it: a load of milliseconds, its kernel's work-group function included;
+    // or the driver's cache holds it, a build of tens of milliseconds.
+    entry = find_program(ctx_, job.build.entry, job.build.options);
+    if (!entry && job.in_driver_cache) {
+      try {
+        entry = &add_program(
+            ctx_, job.build.entry, job.build.options,
+            build_program(ctx_.context, ctx_.device, job.build.entry, job.build.options), false);
+      } catch (const Error&) {
+        entry = nullptr;
+      }
+    }
+    if (!entry) {
+      // The helper's program did not reach this process (another library version, say): build
+      // it on a thread instead.
+      job.by_process = false;
+      {
+        std::lock_guard<std::mutex> lock(done_mutex_);
+        job.state = State::Queued;
+      }
+      queue_.push_back(key);
+      pump();
+      return nullptr;
+    }
+  } else {
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    entry = &ctx_.programs.insert_or_assign(key, std::move(*job.built)).first->second;
+    job.built.reset();
+  }
+  first_launch(ctx_, *entry, job.build.plan);
+  std::lock_guard<std::mutex> lock(done_mutex_);
+  job.state = State::Taken;
+  return entry;
+}
+
+bool BackgroundBuilds::wait_idle(double seconds) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    pump();
+    bool busy = !queue_.empty() || !building_.empty();
+    if (!busy) return true;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > seconds)
+      return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
+void BackgroundBuilds::pump() {
+  if (!building_.empty()) {
+    Job& job = jobs_.at(building_);
+    if (job.by_process) check_process(job);
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    if (job.state == State::Building) return;
+    building_.clear();
+  }
+  while (!queue_.empty() && building_.empty()) {
+    const std::string key = queue_.front();
+    queue_.erase(queue_.begin());
+    start(key, jobs_.at(key));
+  }
+}
+
+void BackgroundBuilds::start(const std::string& key, Job& job) {
+  const BuilderSetting setting = builder_setting();
+  building_ = key;
+  {
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    job.state = State::Building;
+  }
+  // The helper hands its program over through the disk cache, so it needs one.
+  const bool process = setting.mode == BuildMode::Process && !job.by_process && job.error.empty() &&
+                       !disk_cache::directory().empty();
+  if (process && start_process(key, job, setting.helper)) return;
+  if (job.build.store_only) {
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    job.state = State::Failed;
+    return;
+  }
+  start_thread(key, job);
+}
+
+bool BackgroundBuilds::start_process(const std::string& key, Job& job, const std::string& helper) {
+  (void)key;
+  if (!executable(helper)) return false;
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return false;
+  const Plan& plan = job.build.plan;
+  const std::vector<std::string> args = {
+      helper,
+      "--device",
+      std::to_string(ctx_.info.platform_index) + ":" + std::to_string(ctx_.info.device_index),
+      "--device-name",
+      ctx_.info.device_name,
+      "--entry",
+      job.build.entry,
+      "--options",
+      job.build.options,
+      "--precision",
+      std::to_string(static_cast<int>(plan.config.precision)),
+      "--lanes",
+      std::to_string(plan.config.lanes),
+      "--local-size",
+      std::to_string(plan.local_size),
+      "--notify-fd",
+      "3",
+      "--detach"};
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  // The write end becomes the helper's fd 3 (dup2 clears close-on-exec on the copy).
+  posix_spawn_file_actions_adddup2(&actions, fds[1], 3);
+  pid_t pid = -1;
+  const int err = posix_spawn(&pid, helper.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  ::close(fds[1]);
+  if (err != 0) {
+    ::close(fds[0]);
+    return false;
+  }
+  ::fcntl(fds[0], F_SETFL, O_NONBLOCK);
+  job.by_process = true;
+  job.notify_fd = fds[0];
+  job.pid = pid;
+  return true;
+}
+
+// PoCL keeps every program it builds, and every work-group function it compiles, in its own
+// cache (unless POCL_KERNEL_CACHE=0): a program the helper has launched is then a build of tens
+// of milliseconds here, well before the helper has written clshade's entry.
+bool driver_caches_builds(const DeviceInfo& info) {
+  const char* off = std::getenv("POCL_KERNEL_CACHE");
+  return info.platform_name.find("Portable Computing Language") != std::string::npos &&
+         !(off && std::strcmp(off, "0") == 0);
+}
+
+void BackgroundBuilds::check_process(Job& job) {
+  if (job.pid > 0 && ::waitpid(job.pid, nullptr, WNOHANG) == job.pid) job.pid = -1;
+  char buf[256];
+  ssize_t n;
+  while ((n = ::read(job.notify_fd, buf, sizeof buf)) > 0) job.said.append(buf, n);
+  const bool ended = n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR);
+  const bool stored = job.said.find("ok\n") != std::string::npos;
+  const bool launched = job.said.find("launched\n") != std::string::npos;
+  std::lock_guard<std::mutex> lock(done_mutex_);
+  if (stored || (launched && driver_caches_builds(ctx_.info))) {
+    job.in_driver_cache = !stored;
+    job.state = State::Done;
+  } else if (!ended) {
+    return;  // still building
+  } else if (job.build.store_only) {
+    job.state = State::Failed;
+  } else {
+    // Tried again on a thread.
+    job.error = job.said.empty() ? "the helper exited" : job.said;
+    job.by_process = false;
+    job.state = State::Queued;
+    queue_.insert(queue_.begin(), building_);
+  }
+  // The helper goes on storing the program, if it has not yet; nobody needs to hear about it.
+  ::close(job.notify_fd);
+  job.notify_fd = -1;
+}
+
+void BackgroundBuilds::start_thread(const std::string& key, Job& job) {
+  job.by_process = false;
+  // The thread reads the Context's OpenCL objects, which OpenCL lets threads share, and its
+  // own queue; it writes only the job, under done_mutex_.
+  threads_.emplace_back([this, key, &job] {
+    std::optional<ProgramEntry> built;
+    std::string error;
+    try {
+      ProgramEntry e;
+      e.key = key;
+      e.kernel_name = job.build.entry.substr(0, job.build.entry.rfind('.'));
+      e.program = build_program(ctx_.context, ctx_.device, job.build.entry, job.build.options);
+      cl::CommandQueue queue = cl_call([&] { return cl::CommandQueue(ctx_.context, ctx_.device); });
+      first_launch(ctx_, e, job.build.plan, &queue);
+      e.built_here = !disk_cache::directory().empty();
+      built = std::move(e);
+    } catch (const std::exception& ex) {
+      error = ex.what();
+    }
+    std::lock_guard<std::mutex> lock(done_mutex_);
+    job.built = std::move(built);
+    job.error = error;
+    job.state = job.built ? State::Done : State::Failed;
+  });
+}
+
+}  // namespace clshade

@@ -1,0 +1,96 @@
+// Background builds: the programs a call would rather not wait for (ShadeOptions::specialise
+// WhenReady) are built while the calls shade with the generic kernel, and stored in the on-disk
+// cache for later processes. A helper process (clshade-builder) does the work where it can: an
+// OpenCL driver such as PoCL compiles under one process-wide lock that its kernel launches take
+// too, so a compile on a thread of this process would stall the frames it is meant to spare.
+// A thread of this process does it where no helper can run (none installed, no disk cache to
+// hand the program over through, a device the helper cannot open).
+//
+// CLSHADE_BUILDER chooses: unset or empty, the helper installed with the library; a path, that
+// helper; "thread", always a thread; "wait", no background builds at all (WhenReady then builds
+// in the calling thread, as Always does: for tests and batch jobs that want each call's kernel
+// fixed).
+#pragma once
+
+#include <cstddef>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "context_impl.hpp"
+#include "plan.hpp"
+
+namespace clshade {
+
+enum class BuildMode { Process, Thread, Wait };
+
+struct BuilderSetting {
+  BuildMode mode = BuildMode::Process;
+  std::string helper;  // Process: the executable ("" when none is found)
+};
+// From CLSHADE_BUILDER, read at each call.
+BuilderSetting builder_setting();
+
+// One program to build in the background, with what its first launch needs.
+struct BuildJob {
+  std::string entry, options;
+  Plan plan;
+  // Built in this process already: only a helper's copy for the disk cache is wanted (a
+  // thread's would compile again for nothing), so the job is dropped when no helper can run.
+  bool store_only = false;
+};
+
+class BackgroundBuilds {
+ public:
+  explicit BackgroundBuilds(Context::Impl& ctx);
+  ~BackgroundBuilds();  // waits for build threads; helper processes finish on their own
+  BackgroundBuilds(const BackgroundBuilds&) = delete;
+  BackgroundBuilds& operator=(const BackgroundBuilds&) = delete;
+
+  // Queues `job` unless it is queued, building or done already; never waits for a compile. One
+  // job builds at a time. The caller holds the Context's mutex, as for every call below.
+  void request(const BuildJob& job);
+  // Whether the program of `key` is queued or building.
+  bool pending(const std::string& key);
+  // The finished program of `key`, now in the Context's table with its kernel launched once;
+  // null while it builds, if it was never asked for, or when it failed.
+  ProgramEntry* take(const std::string& key);
+  // Waits until no job is queued or building, for tools and tests; false after `seconds`.
+  bool wait_idle(double seconds);
+
+ private:
+  enum class State { Queued, Building, Done, Failed, Taken };
+  struct Job {
+    BuildJob build;
+    State state = State::Queued;
+    bool by_process = false;
+    int notify_fd = -1;            // a helper process's end of its pipe
+    int pid = -1;                  // the helper's launcher, reaped once it exits
+    std::string said;              // what the helper has reported so far
+    bool in_driver_cache = false;  // done at "launched": the driver's cache holds the program
+    // A thread's result, under done_mutex_.
+    std::optional<ProgramEntry> built;
+    std::string error;
+  };
+
+  void pump();  // finishes what has finished and starts the next job
+  void start(const std::string& key, Job& job);
+  bool start_process(const std::string& key, Job& job, const std::string& helper);
+  void start_thread(const std::string& key, Job& job);
+  void check_process(Job& job);
+
+  Context::Impl& ctx_;
+  std::map<std::string, Job> jobs_;
+  std::vector<std::string> queue_;  // keys, oldest first
+  std::string building_;            // the key being built, if any
+  std::mutex done_mutex_;           // guards Job::state, built and error for thread jobs
+  std::vector<std::thread> threads_;
+};
+
+// The Context's background builds, created at first use. The caller holds the Context's mutex.
+BackgroundBuilds& background_builds(Context::Impl& ctx);
+
+}  // namespace clshade

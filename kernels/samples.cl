@@ -1,0 +1,331 @@
+/* What the shading kernels share: how samples map to work-items, how they are loaded and stored,
+ * and the loop over the lights; the model itself is model.cl. Each kernel is its own program
+ * (shade.cl, shade_general.cl, validate.cl), so that a program holds only what it launches. The
+ * host builds them with
+ *   -DCLSHADE_LANES=<1|2|4|8|16>  samples per work-item: 1 is the scalar shape (one sample per
+ *                                 work-item, for GPUs), more the vector shape (CPU SIMD); a
+ *                                 dispatch is always a whole number of work-items (the host
+ *                                 pads the tail of a call)
+ *   -DCLSHADE_PRECISION=<0|1|2>   reference (double), precise, fast
+ *   -DCLSHADE_HALF_STORAGE        positions, normals and outputs stored as 16-bit halves
+ * and, for the specialised kernel (host/lib/plan.cpp), CLSHADE_SPECIALISED, CLSHADE_SPEC,
+ * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM), CLSHADE_AMBIENT,
+ * CLSHADE_GROUP_COUNT and CLSHADE_LIGHT_GROUPS(X) = X(group, kind, form, cone, ranged) for each
+ * light group, in packing order. */
+#define CLSHADE_PRECISION_REFERENCE 0
+#define CLSHADE_PRECISION_PRECISE 1
+#define CLSHADE_PRECISION_FAST 2
+#ifndef CLSHADE_PRECISION
+#define CLSHADE_PRECISION CLSHADE_PRECISION_PRECISE
+#endif
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_REFERENCE
+#define CLSHADE_REAL_IS_DOUBLE 1
+#pragma OPENCL EXTENSION cl_khr_fp64 : enable
+#endif
+
+/* In this order: each file uses the ones before it. */
+// clang-format off
+#include "layout.h"
+#include "lanes.h"
+#include "estimates.cl"
+// clang-format on
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+#include "math_fast.cl"
+#else
+#include "math_precise.cl"
+#endif
+
+/* Storage of positions and normals (IN_T) and outputs (OUT_T). Halves are ushort bit patterns
+ * converted by half.cl, so no cl_khr_fp16 is needed. */
+#ifdef CLSHADE_HALF_STORAGE
+#include "half.cl"
+#define IN_T ushort
+#define OUT_T ushort
+#define IN_LANES ushortv
+#define TO_REALV(v) clshade_half_to_float(v)
+#define TO_OUT(v) clshade_float_to_half(v)
+#define OUT_LANES ushortv
+#else
+#define IN_T float
+#define OUT_T REAL
+#define IN_LANES floatv
+#define TO_REALV(v) CONVERT_REALV(v)
+#define TO_OUT(v) (v)
+#define OUT_LANES realv
+#endif
+
+#include "model.cl"
+
+/* Interleaved RGB of the work-item's samples, converted to the storage type first. */
+#if (W == 8 || W == 16) && !defined(CLSHADE_HALF_STORAGE) && !defined(CLSHADE_REAL_IS_DOUBLE)
+/* Eight samples' r, g, b as 24 interleaved floats, by shuffles and three vector stores. */
+CLSHADE_INLINE void store_rgb8(__global float* restrict o, const float8 r, const float8 g,
+                               const float8 b) {
+  const float8 t0 = shuffle2(r, g, (uint8)(0, 8, 0, 1, 9, 0, 2, 10));
+  const float8 t1 = shuffle2(r, g, (uint8)(0, 3, 11, 0, 4, 12, 0, 5));
+  const float8 t2 = shuffle2(r, g, (uint8)(13, 0, 6, 14, 0, 7, 15, 0));
+  vstore8(shuffle2(t0, b, (uint8)(0, 1, 8, 3, 4, 9, 6, 7)), 0, o);
+  vstore8(shuffle2(t1, b, (uint8)(10, 1, 2, 11, 4, 5, 12, 7)), 0, o + 8);
+  vstore8(shuffle2(t2, b, (uint8)(0, 13, 2, 3, 14, 5, 6, 15)), 0, o + 16);
+}
+
+CLSHADE_INLINE void store_rgb(__global float* restrict out, const ulong s, const rgbv c) {
+#if W == 8
+  store_rgb8(out + 3 * s, c.r, c.g, c.b);
+#else
+  store_rgb8(out + 3 * s, c.r.lo, c.g.lo, c.b.lo);
+  store_rgb8(out + 3 * s + 24, c.r.hi, c.g.hi, c.b.hi);
+#endif
+}
+#else
+CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const rgbv c) {
+  OUT_T r[W], g[W], b[W];
+  STOREV(TO_OUT(c.r), r);
+  STOREV(TO_OUT(c.g), g);
+  STOREV(TO_OUT(c.b), b);
+  __global OUT_T* o = out + 3 * s;
+  for (uint j = 0; j < W; ++j) {
+    o[3 * j] = r[j];
+    o[3 * j + 1] = g[j];
+    o[3 * j + 2] = b[j];
+  }
+}
+#endif
+
+#ifdef CLSHADE_SPECIALISED
+#define SPEC_OF(flags) CLSHADE_SPEC
+#define POW_CLASS CLSHADE_POW
+#define AMBIENT_OF(flags) CLSHADE_AMBIENT
+#define GROUP_COUNT(args) CLSHADE_GROUP_COUNT
+#else
+#define SPEC_OF(flags)                                        \
+  (((flags)&CLSHADE_FLAG_SPECULAR) == 0u ? CLSHADE_SPEC_NONE  \
+   : ((flags)&CLSHADE_FLAG_BLINN) != 0u  ? CLSHADE_SPEC_BLINN \
+                                         : CLSHADE_SPEC_PHONG)
+#define POW_CLASS CLSHADE_POW_ANY
+#define AMBIENT_OF(flags) (((flags)&CLSHADE_FLAG_AMBIENT) != 0u)
+#define GROUP_COUNT(args) ((args)->group_count)
+#endif
+
+/* Every light, group by group in packing order; with culling (tile_starts) only the tile's
+ * lists. kind, form, cone and range come from each light, except in the specialised kernel's
+ * plain pass, where each group's are compile-time constants. */
+CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
+                               __global const uint* restrict tile_starts,
+                               __global const uint* restrict tile_lights, const ulong tile_row,
+                               const clshade_dispatch* a, const int robust, const sample_t* smp,
+                               sums_t* acc, uintv* far) {
+  const int culled = tile_starts != 0;
+  const uint spec = SPEC_OF(a->flags);
+  const int ambient = AMBIENT_OF(a->flags);
+#ifdef CLSHADE_SPECIALISED
+  if (!robust) {
+#define CLSHADE_GROUP(g, kind, form, cone, ranged)                                               \
+  {                                                                                              \
+    const uint begin = culled ? tile_starts[tile_row + (g)] : a->group_start[g];                 \
+    const uint end = culled ? tile_starts[tile_row + (g) + 1u] : a->group_start[(g) + 1u];       \
+    for (uint k = begin; k < end; ++k) {                                                         \
+      const uint li = culled ? tile_lights[k] : k;                                               \
+      add_light(lights + li, (kind), (form), (cone), (ranged), spec, POW_CLASS, ambient, 0, smp, \
+                acc, far);                                                                       \
+    }                                                                                            \
+  }
+    CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
+#undef CLSHADE_GROUP
+    return;
+  }
+#endif
+  const uint groups = GROUP_COUNT(a);
+  for (uint g = 0; g < groups; ++g) {
+    const uint begin = culled ? tile_starts[tile_row + g] : a->group_start[g];
+    const uint end = culled ? tile_starts[tile_row + g + 1u] : a->group_start[g + 1u];
+    for (uint k = begin; k < end; ++k) {
+      __global const light_t* light = lights + (culled ? tile_lights[k] : k);
+      const uint kind = light->kind, form = light->form;
+      const int cone = light->has_cone != 0u, ranged = light->has_range != 0u;
+      if (robust)
+        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 1, smp, acc, far);
+      else
+        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 0, smp, acc, far);
+    }
+  }
+}
+
+/* How shade_samples treats a work-item. The plain kernel takes what nearly every work-item is:
+ * one material, every light at a distance whose square float holds. It gives up on the others,
+ * writing nothing, and lists them for shade_general, which takes any materials and, where a
+ * light is 1e-30 or 1e20 away, the robust path. So the plain kernel carries neither's code:
+ * registers and compile time go to the common case. */
+#define MODE_PLAIN 0
+#define MODE_GENERAL 1
+#define MODE_ROBUST 2
+
+/* 1 in the lanes whose position or normal is NaN or infinite (the exponent all ones). */
+CLSHADE_INLINE intv nonfinite_lanes(const IN_LANES a, const IN_LANES b, const IN_LANES c) {
+#ifdef CLSHADE_HALF_STORAGE
+  const uintv m = 0x7c00u;
+  return ((CONVERT_UINTV(a) & m) == m) | ((CONVERT_UINTV(b) & m) == m) |
+         ((CONVERT_UINTV(c) & m) == m);
+#else
+  const uint32v m = 0x7f800000u;
+  return CLSHADE_CAT(convert_, intv)(((CLSHADE_CAT(as_, uint32v)(a) & m) == m) |
+                                      ((CLSHADE_CAT(as_, uint32v)(b) & m) == m) |
+                                      ((CLSHADE_CAT(as_, uint32v)(c) & m) == m));
+#endif
+}
+
+/* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
+CLSHADE_INLINE int shade_samples(const clshade_dispatch* args, const frame_t* frame_ptr,
+                                 __global const IN_T* restrict px, __global const IN_T* restrict py,
+                                 __global const IN_T* restrict pz,
+                                 __global const IN_T* restrict nx_in,
+                                 __global const IN_T* restrict ny_in,
+                                 __global const IN_T* restrict nz_in,
+                                 __global const uint* restrict material_u32,
+                                 __global const ushort* restrict material_u16,
+                                 __global const uchar* restrict mask,
+                                 __global const material_t* restrict materials,
+                                 __global const light_t* restrict lights,
+                                 __global const uint* restrict tile_starts,
+                                 __global const uint* restrict tile_lights,
+                                 __global OUT_T* restrict out_rgb,
+                                 __global OUT_T* restrict out_ambient,
+                                 __global OUT_T* restrict out_diffuse,
+                                 __global OUT_T* restrict out_specular,
+                                 __global const uint* restrict state, const ulong s,
+                                 const int mode) {
+  const frame_t frame = *frame_ptr;
+  /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
+  intv keep = (intv)(-1);
+  int use_keep = mask != 0;
+  if (mask) {
+#if W == 1
+    keep = mask[s] != 0;
+#else
+    keep = CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0;
+#endif
+  }
+  /* Device samples checked on the device: non-finite ones are shaded as 0, by the general path. */
+  if ((args->flags & CLSHADE_FLAG_ZERO_NONFINITE) && state[CLSHADE_STATE_NONFINITE] > 0u) {
+    const intv bad = nonfinite_lanes(LOADV(px + s), LOADV(py + s), LOADV(pz + s)) |
+                     nonfinite_lanes(LOADV(nx_in + s), LOADV(ny_in + s), LOADV(nz_in + s));
+    if (ANY(bad)) {
+      if (mode == MODE_PLAIN) return 0;
+      keep = AND_NOT(keep, bad);
+      use_keep = 1;
+    }
+  }
+  if (use_keep && !ANY(keep)) {
+    const rgbv zero = rgb_splat(0, 0, 0);
+    store_rgb(out_rgb, s, zero);
+    if (out_ambient) store_rgb(out_ambient, s, zero);
+    if (out_diffuse) store_rgb(out_diffuse, s, zero);
+    if (out_specular) store_rgb(out_specular, s, zero);
+    return 1;
+  }
+
+  /* Material of each lane; indices beyond the table are clamped (the host rejects them before
+   * dispatch; this only keeps the device from reading out of bounds). */
+  uint32v id = (uint32v)0u;
+  if (material_u32)
+    id = min(LOADV(material_u32 + s), (uint32v)(args->material_count - 1u));
+  else if (material_u16)
+    id = min(CONVERT_UINT32V(LOADV(material_u16 + s)), (uint32v)(args->material_count - 1u));
+  const int one_material = !ANY(id != (uint32v)LANE0(id));
+  if (mode == MODE_PLAIN && !one_material) return 0;
+
+  /* Positions relative to the dispatch's origin (0 except for the reference precision). */
+  const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
+  const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
+  const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
+  sample_t smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
+                             TO_REALV(LOADV(nz_in + s)), &frame);
+  rgbv ka, kd, ks, ke;
+  if (mode == MODE_PLAIN || one_material) {
+    const material_t m = materials[LANE0(id)];
+    ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
+    kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
+    ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
+    ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
+    smp.shininess = (realv)m.shininess;
+  } else {
+    /* Lane by lane, in a loop kept rolled. */
+    uint ids[W];
+    STOREV(id, ids);
+    REAL t[13][W];
+    _Pragma("unroll 1") for (uint j = 0; j < W; ++j) {
+      const material_t m = materials[ids[j]];
+      t[0][j] = m.ambient_r;
+      t[1][j] = m.ambient_g;
+      t[2][j] = m.ambient_b;
+      t[3][j] = m.diffuse_r;
+      t[4][j] = m.diffuse_g;
+      t[5][j] = m.diffuse_b;
+      t[6][j] = m.specular_r;
+      t[7][j] = m.specular_g;
+      t[8][j] = m.specular_b;
+      t[9][j] = m.emission_r;
+      t[10][j] = m.emission_g;
+      t[11][j] = m.emission_b;
+      t[12][j] = m.shininess;
+    }
+    ka.r = LOADV(t[0]);
+    ka.g = LOADV(t[1]);
+    ka.b = LOADV(t[2]);
+    kd.r = LOADV(t[3]);
+    kd.g = LOADV(t[4]);
+    kd.b = LOADV(t[5]);
+    ks.r = LOADV(t[6]);
+    ks.g = LOADV(t[7]);
+    ks.b = LOADV(t[8]);
+    ke.r = LOADV(t[9]);
+    ke.g = LOADV(t[10]);
+    ke.b = LOADV(t[11]);
+    smp.shininess = LOADV(t[12]);
+  }
+  smp.power_kind = power_kind(smp.shininess, POW_CLASS);
+  smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
+  smp.shininess_u = CONVERT_UINTV(smp.shininess);
+
+  /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
+  const ulong tile_row =
+      tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
+                  : 0ul;
+  sums_t acc;
+  acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
+  uintv far = (uintv)0;
+  const int robust = mode == MODE_ROBUST;
+  add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
+  /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
+  if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
+
+  const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, use_keep,
+                            (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
+  store_rgb(out_rgb, s, o.beauty);
+  if (out_ambient) store_rgb(out_ambient, s, o.ambient);
+  if (out_diffuse) store_rgb(out_diffuse, s, o.diffuse);
+  if (out_specular) store_rgb(out_specular, s, o.specular);
+  return 1;
+}
+
+/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them; `state` is laid out
+ * by CLSHADE_STATE_* (layout.h). */
+#define SHADE_PARAMETERS                                                                      \
+  const clshade_dispatch args, const frame_t frame, __global const IN_T *restrict px,         \
+      __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
+      __global const IN_T *restrict nx_in, __global const IN_T *restrict ny_in,               \
+      __global const IN_T *restrict nz_in, __global const uint *restrict material_u32,        \
+      __global const ushort *restrict material_u16, __global const uchar *restrict mask,      \
+      __global const material_t *restrict materials, __global const light_t *restrict lights, \
+      __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
+      __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
+      __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
+      __global uint *restrict state
+#define SHADE_ARGUMENTS                                                                        \
+  &args, &frame, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
+      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state
+
+/* Nothing is shaded when device samples were checked and rejected. */
+#define REJECTED(args, state) \
+  (((args).flags & CLSHADE_FLAG_REJECT_NONFINITE) && (state)[CLSHADE_STATE_NONFINITE] > 0u)
+

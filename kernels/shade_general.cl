@@ -1,0 +1,19 @@
+/* The general shading kernel: any materials per work-item and, where a light is 1e-30 or 1e20
+ * away, the robust path. Always built generic: it takes the work-items shade.cl listed, whichever
+ * program listed them, so a specialised and a generic call give the same bits. */
+#include "samples.cl"
+
+/* The work-items `shade` listed for this dispatch, each work-item taking every
+ * get_global_size-th of the list: the host need not know how many there are to launch it. */
+__kernel void shade_general(SHADE_PARAMETERS) {
+  if (REJECTED(args, state)) return;
+  const uint listed = state[CLSHADE_STATE_GENERAL];
+  const ulong first = args.tile_base / W, items = (args.count + W - 1) / W;
+  for (uint k = (uint)get_global_id(0); k < listed; k += (uint)get_global_size(0)) {
+    const ulong item = state[CLSHADE_STATE_LIST + k];
+    if (item < first || item - first >= items) continue; /* another dispatch's */
+    const ulong s = (item - first) * W;
+    if (!shade_samples(SHADE_ARGUMENTS, s, MODE_GENERAL))
+      shade_samples(SHADE_ARGUMENTS, s, MODE_ROBUST);
+  }
+}

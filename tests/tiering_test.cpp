@@ -1,0 +1,237 @@
+// Specialise::WhenReady: a call shades with the generic kernel until the scene's specialised
+// program has been built in the background (host/lib/background.hpp), then with it, and the
+// two give the same bits, so that a sequence of frames does not change when the kernel does.
+// The suite runs with CLSHADE_BUILDER=wait (every call's kernel fixed); these tests choose the
+// background builder themselves, with a program cache of their own so that the scene's
+// program is new to it.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <random>
+#include <thread>
+
+#include "clshade/clshade.hpp"
+#include "clshade/program_cache.hpp"
+#include "test_support.hpp"
+
+namespace clshade {
+namespace {
+
+using test::ScopedEnv;
+
+// A cold build here takes seconds; on a loaded two-core machine, tens of them.
+constexpr double kPatienceSeconds = 300.0;
+
+struct Frames {
+  std::vector<float> generic, specialised;
+  std::size_t generic_frames = 0;
+};
+
+// Shades `samples` every 20 ms until the specialised kernel is in use; the first (generic) and
+// the first specialised frame's outputs.
+Frames shade_until_specialised(const Shader& shader, const Scene& scene, const SampleBuffer& s,
+                               ShadeOptions o) {
+  o.specialise = Specialise::WhenReady;
+  Frames f;
+  OutputBuffer out;
+  out.resize(s.size());
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    const ShadeStats stats = shader.shade(scene, s.view(), out.view(), o);
+    if (stats.specialised) {
+      f.specialised = out.rgb;
+      return f;
+    }
+    if (f.generic_frames++ == 0) f.generic = out.rgb;
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
+        kPatienceSeconds) {
+      ADD_FAILURE() << "the specialised kernel was not in use after " << kPatienceSeconds << " s";
+      return f;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+void expect_same_bits(const std::vector<float>& a, const std::vector<float>& b,
+                      const std::string& what) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  std::size_t differ = 0, first = 0;
+  for (std::size_t k = 0; k < a.size(); ++k)
+    if (std::memcmp(&a[k], &b[k], sizeof(float)) != 0 && differ++ == 0) first = k;
+  EXPECT_EQ(differ, 0u) << what << ": " << differ << " values differ, first at " << first << ": "
+                        << a[first] << " vs " << b[first];
+}
+
+// One material per sample run and a table of four, so that both the plain and the general
+// kernel have work.
+struct Workload {
+  Scene scene;
+  SampleBuffer samples;
+};
+Workload workload(unsigned seed, int materials) {
+  std::mt19937 rng(seed);
+  test::SceneRecipe r;
+  r.materials = materials;
+  Workload w{test::random_scene(rng, r), test::random_samples(rng, 3000, materials)};
+  return w;
+}
+
+void expect_swap_gives_the_same_bits(const char* builder) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", builder);
+  Context ctx;  // a Context of its own: nothing of the scene's is in its memory
+  Shader shader(ctx);
+  for (Precision p : {Precision::Precise, Precision::Fast}) {
+    const Workload w = workload(91 + static_cast<unsigned>(p), 4);
+    ShadeOptions o;
+    o.precision = p;
+    const Frames f = shade_until_specialised(shader, w.scene, w.samples, o);
+    EXPECT_GE(f.generic_frames, 1u) << "the first call waited for the specialised build";
+    expect_same_bits(f.generic, f.specialised,
+                     std::string(to_string(p)) + ", generic then specialised frame");
+  }
+}
+
+TEST(Tiering, WhenReadyShadesGenericThenSpecialisedWithTheSameBitsViaTheHelperProcess) {
+  expect_swap_gives_the_same_bits(nullptr);  // the helper built with the library
+}
+
+TEST(Tiering, WhenReadyWorksWithABuildThreadInsteadOfTheHelper) {
+  expect_swap_gives_the_same_bits("thread");
+}
+
+TEST(Tiering, AHelperThatCannotRunFallsBackToABuildThread) {
+  expect_swap_gives_the_same_bits("/nonexistent/clshade-builder");
+}
+
+TEST(Tiering, TheHelperStoresTheProgramForTheNextProcess) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(17, 0);
+  {
+    Context ctx;
+    shade_until_specialised(Shader(ctx), w.scene, w.samples, {});
+  }
+  // The helper writes clshade's entry after the kernel is launched; give it the time to.
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    Context fresh;
+    OutputBuffer out;
+    out.resize(w.samples.size());
+    const ProgramCacheCounters before = program_cache_counters();
+    const ShadeStats stats = Shader(fresh).shade(w.scene, w.samples.view(), out.view());
+    if (stats.specialised) {
+      EXPECT_GT(program_cache_counters().disk_loads, before.disk_loads);
+      EXPECT_EQ(program_cache_counters().builds, before.builds)
+          << "the first call of a new process built a program";
+      return;
+    }
+    ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+              kPatienceSeconds)
+        << "no process found the helper's program in the cache";
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+TEST(Tiering, NeverAndAlwaysDoNotDependOnTheBackground) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(23, 2);
+  Context ctx;
+  Shader shader(ctx);
+  OutputBuffer never, always;
+  never.resize(w.samples.size());
+  always.resize(w.samples.size());
+  ShadeOptions o;
+  o.specialise = Specialise::Never;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_FALSE(shader.shade(w.scene, w.samples.view(), never.view(), o).specialised);
+  o.specialise = Specialise::Always;
+  EXPECT_TRUE(shader.shade(w.scene, w.samples.view(), always.view(), o).specialised);
+  expect_same_bits(never.rgb, always.rgb, "never against always");
+}
+
+TEST(Tiering, WaitModeMakesWhenReadyBuildInTheCall) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", "wait");
+  const Workload w = workload(29, 0);
+  Context ctx;
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  const ShadeStats stats = Shader(ctx).shade(w.scene, w.samples.view(), out.view());
+  EXPECT_TRUE(stats.specialised);
+  EXPECT_GT(stats.build_seconds, 0.0);
+}
+
+// Several threads shade with one Shader while the specialised program builds and swaps in:
+// every frame of every thread equals the single-threaded result, bit for bit.
+TEST(Tiering, ThreadsSharingAShaderStayCorrectWhileABackgroundBuildFinishes) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(37, 3);
+  Context ctx;
+  const Shader shader(ctx);
+  OutputBuffer expected;
+  expected.resize(w.samples.size());
+  ShadeOptions never;
+  never.specialise = Specialise::Never;
+  shader.shade(w.scene, w.samples.view(), expected.view(), never);
+
+  std::atomic<bool> swapped{false};
+  std::atomic<int> wrong{0}, frames{0}, specialised_frames{0};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    OutputBuffer out;
+    out.resize(w.samples.size());
+    // Until some frame has used the specialised kernel, and a few frames beyond.
+    int after = 0;
+    while (after < 5) {
+      const ShadeStats stats = shader.shade(w.scene, w.samples.view(), out.view());
+      frames++;
+      if (stats.specialised) {
+        swapped = true;
+        specialised_frames++;
+      }
+      if (swapped) ++after;
+      if (std::memcmp(out.rgb.data(), expected.rgb.data(), out.rgb.size() * sizeof(float)) != 0)
+        wrong++;
+      if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() >
+          kPatienceSeconds)
+        break;
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) threads.emplace_back(worker);
+  for (std::thread& t : threads) t.join();
+  EXPECT_TRUE(swapped) << "the specialised kernel was never used";
+  EXPECT_GT(specialised_frames.load(), 0);
+  EXPECT_EQ(wrong.load(), 0) << "of " << frames.load() << " frames";
+}
+
+// A Context destroyed while its background build runs: nothing dangles (the thread is joined,
+// a helper process finishes on its own).
+TEST(Tiering, DestroyingTheContextDuringABackgroundBuildIsSafe) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  for (const char* builder : {"thread", static_cast<const char*>(nullptr)}) {
+    ScopedEnv mode("CLSHADE_BUILDER", builder);
+    const Workload w = workload(builder ? 41 : 43, 0);
+    OutputBuffer out;
+    out.resize(w.samples.size());
+    {
+      Context ctx;
+      EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view()).specialised);
+    }
+    EXPECT_TRUE(std::isfinite(out.rgb[0]));
+  }
+}
+
+}  // namespace
+}  // namespace clshade
