@@ -114,4 +114,7 @@ if(CLSHADE_BUILD_TESTS)
       -DOUTPUT=${CMAKE_CURRENT_BINARY_DIR}/culling_smoke.json
       -P ${CMAKE_CURRENT_SOURCE_DIR}/culling_smoke_test.cmake)
   set_tests_properties(clshade_bench_culling_smoke PROPERTIES TIMEOUT 600)
+  set_tests_properties(clshade_bench_smoke clshade_bench_specialisation_smoke
+    clshade_bench_cull_threshold_smoke clshade_bench_culling_smoke
+    PROPERTIES ENVIRONMENT "${CLSHADE_TEST_ENVIRONMENT}")
 endif()

@@ -239,6 +239,7 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
   ShadeOptions base;
   base.precision = mode.precision;
   base.half_storage = mode.half_storage;
+  base.specialise = Specialise::Always;
   base.image_width = static_cast<std::size_t>(im.width);
   base.cull_tile_size = opt.cull_tile_size;
   Runs unculled;

@@ -33,6 +33,8 @@ class ClshadeMeasurement : public Measurement {
     dbl_ = mode.precision == Precision::Reference;
     options_.precision = mode.precision;
     options_.shape = shape;
+    // The scene's own kernel in every call, built before the timed runs (no background build).
+    options_.specialise = Specialise::Always;
     options_.half_storage = mode.half_storage;
     if (w.cull_threshold) {
       unculled_options_ = options_;
@@ -117,10 +119,10 @@ class ClshadeMeasurement : public Measurement {
       c.unculled_mean_lights = u.mean_lights;
       if (last) {
         const std::size_t values = 3 * n;
-        c.diff = dbl_ ? compare_culled(out.rgb_double.data, uout.rgb_double.data, values, c.threshold,
-                                       options_.precision, false, exponent_)
-                      : compare_culled(out.rgb.data, uout.rgb.data, values, c.threshold, options_.precision,
-                                       options_.half_storage, exponent_);
+        c.diff = dbl_ ? compare_culled(out.rgb_double.data, uout.rgb_double.data, values,
+                                       c.threshold, options_.precision, false, exponent_)
+                      : compare_culled(out.rgb.data, uout.rgb.data, values, c.threshold,
+                                       options_.precision, options_.half_storage, exponent_);
       }
     }
     if (timed) {

@@ -127,6 +127,16 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
   j["break_even_frames"] = frames(r.break_even_frames);
   j["break_even_frames_warm_disk"] = frames(r.break_even_frames_warm_disk);
   j["speedup_vs_generic"] = opt(r.speedup_vs_generic);
+  const Result::Tiering* t = r.tiering ? &*r.tiering : nullptr;
+  j["tiering_first_result_seconds"] = t ? Json(t->first_result_seconds) : Json(nullptr);
+  j["tiering_seconds_to_specialised"] = t ? Json(t->seconds_to_specialised) : Json(nullptr);
+  j["tiering_generic_frames"] = t ? Json(t->generic_frames) : Json(nullptr);
+  j["tiering_generic_frame_seconds"] = t ? opt(t->generic_frame_seconds) : Json(nullptr);
+  j["tiering_specialised_frame_seconds"] = t ? Json(t->specialised_frame_seconds) : Json(nullptr);
+  j["tiering_slowest_frame_ratio"] = t ? Json(t->slowest_frame_ratio) : Json(nullptr);
+  j["tiering_swap_frame_seconds"] = t ? Json(t->swap_frame_seconds) : Json(nullptr);
+  j["break_even_frames_tiered"] = t ? frames(t->break_even_frames) : Json(nullptr);
+  j["tiering_builder"] = t ? Json(t->builder) : Json(nullptr);
   return j;
 }
 
@@ -560,7 +570,46 @@ void print_specialisation_table(std::ostream& os, const RunInfo& info,
   }
   os << "\n  x generic: kernel-time ratio, generic / specialised, on the same scene;\n"
         "  break-even c/d: frames until the specialised kernel's saving pays for its cold\n"
-        "  build (c) or its disk load (d), first dispatch included\n";
+        "  build (c) or its disk load (d), first dispatch included, when a call waits for it\n";
+
+  bool any_tiering = false;
+  for (const Result& r : results) any_tiering |= r.tiering.has_value();
+  if (any_tiering) {
+    os << "\nwhen ready (generic kernel until the specialised one is built in the background):\n";
+    const std::vector<std::string> th = {
+        "scene",      "mode",     "first call ms", "to spec. s", "generic frames",
+        "generic ms", "spec. ms", "slowest x",     "swap ms",    "break-even"};
+    const std::vector<int> tw = {20, 8, 13, 10, 14, 10, 9, 9, 8, 10};
+    for (std::size_t i = 0; i < th.size(); ++i) {
+      if (i) os << ' ';
+      pad(os, th[i], tw[i], i <= 1);
+    }
+    os << "\n";
+    for (const Result& r : results) {
+      if (!r.tiering) continue;
+      const Result::Tiering& t = *r.tiering;
+      const std::vector<std::string> c = {
+          r.scene,
+          r.precision,
+          fmt("%.1f", t.first_result_seconds * 1e3),
+          fmt("%.2f", t.seconds_to_specialised),
+          std::to_string(t.generic_frames),
+          t.generic_frame_seconds ? fmt("%.1f", *t.generic_frame_seconds * 1e3) : "-",
+          fmt("%.1f", t.specialised_frame_seconds * 1e3),
+          t.slowest_frame_ratio > 0 ? fmt("%.2f", t.slowest_frame_ratio) : "-",
+          fmt("%.1f", t.swap_frame_seconds * 1e3),
+          frames(t.break_even_frames)};
+      for (std::size_t i = 0; i < c.size(); ++i) {
+        if (i) os << ' ';
+        pad(os, c[i], tw[i], i <= 1);
+      }
+      os << "\n";
+    }
+    os << "  first call: a 1024-sample call on a fresh Context, generic programs cached; frames:\n"
+          "  the row's samples back to back, wall time; slowest x: the slowest generic frame\n"
+          "  after the first over their median; break-even: frames until the saving pays for\n"
+          "  the swap frame's extra time and the generic frames' slowdown\n";
+  }
 
   print_targets(os, info);
   print_notes(os, results);

@@ -89,6 +89,22 @@ struct Result {
   // ("never" in the JSON) when the specialised kernel is not faster.
   std::optional<double> break_even_frames, break_even_frames_warm_disk;
   std::optional<double> speedup_vs_generic;
+  // Specialise::WhenReady on a fresh Context with the generic programs cached and the scene's
+  // specialised program new: the first call's wall time (a 1024-sample probe), the time from it
+  // to the end of the first frame the specialised kernel shaded, the frames shaded meanwhile
+  // with the generic kernel, each kind's median frame (wall time, this row's samples), the
+  // slowest generic frame after the first over their median, the swap frame's wall time, and
+  // the frames until the saving pays for what the switch cost the frames (the swap frame's
+  // extra and the generic frames' slowdown while the build ran): specialised rows only.
+  struct Tiering {
+    double first_result_seconds = 0, seconds_to_specialised = 0;
+    std::size_t generic_frames = 0;
+    std::optional<double> generic_frame_seconds;
+    double specialised_frame_seconds = 0, slowest_frame_ratio = 0, swap_frame_seconds = 0;
+    std::optional<double> break_even_frames;
+    std::string builder;  // CLSHADE_BUILDER: "process", "thread" or "wait"
+  };
+  std::optional<Tiering> tiering;
 
   std::optional<CullFigures> cull;
 
@@ -118,7 +134,7 @@ struct RunInfo {
 nlohmann::ordered_json to_json(const RunInfo& info, const std::vector<Result>& results);
 void print_csv(std::ostream& os, const std::vector<Result>& results);
 void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
-// The --specialisation table: one line per family, mode and kernel.
+// The --specialisation table: one line per family, mode and kernel, then the tiering figures.
 void print_specialisation_table(std::ostream& os, const RunInfo& info,
                                 const std::vector<Result>& results);
 // The --culling tables: the target, then one line per light set, count and threshold.

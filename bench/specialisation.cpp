@@ -13,7 +13,6 @@
 #include <thread>
 #include <vector>
 
-#include "../host/lib/plan.hpp"        // the build options each family's kernel gets
 #include "accuracy.hpp"
 #include "bench_scene.hpp"
 #include "clshade/clshade.hpp"
@@ -242,6 +241,75 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   return t;
 }
 
+// The background builder the library uses now (host/lib/background.hpp).
+std::string builder_name() {
+  const char* v = std::getenv("CLSHADE_BUILDER");
+  const std::string s = v ? v : "";
+  return s == "wait" || s == "thread" ? s : "process";
+}
+
+// Specialise::WhenReady as a new process meets a new feature set: a fresh Context, the generic
+// programs in the disk cache (measure_builds stored them), the scene's specialised program new
+// to every cache (a build nonce). A small call first, then frames of every sample back to back
+// until the specialised kernel shades one, then a few more.
+constexpr double kTieringPatienceSeconds = 120.0;
+constexpr int kSpecialisedFrames = 5;
+
+Result::Tiering measure_tiering(const std::string& device, const Scene& scene,
+                                const BenchSamples& samples, const Probe& probe, ShadeOptions o,
+                                bool dbl) {
+  o.specialise = Specialise::WhenReady;
+  o.build_nonce = random_nonce();
+  Context fresh(device);
+  Shader shader(fresh);
+  Result::Tiering t;
+  t.builder = builder_name();
+  const auto t0 = std::chrono::steady_clock::now();
+  t.first_result_seconds = probe.shade(shader, scene, o);
+  const std::size_t n = samples.count;
+  std::vector<float> f(dbl ? 0 : 3 * n);
+  std::vector<double> d(dbl ? 3 * n : 0);
+  Outputs out;
+  if (dbl)
+    out.rgb_double = d;
+  else
+    out.rgb = f;
+  std::vector<double> generic, specialised;
+  for (;;) {
+    const ShadeStats s = shader.shade(scene, samples.view(), out, o);
+    if (s.specialised) {
+      if (specialised.empty()) {
+        t.seconds_to_specialised = seconds_since(t0);
+        t.swap_frame_seconds = s.total_seconds;
+      }
+      specialised.push_back(s.total_seconds);
+      if (specialised.size() > kSpecialisedFrames) break;
+    } else {
+      generic.push_back(s.total_seconds);
+      if (seconds_since(t0) > kTieringPatienceSeconds)
+        throw std::runtime_error("the specialised kernel was not in use after " +
+                                 std::to_string(kTieringPatienceSeconds) + " s");
+    }
+  }
+  t.generic_frames = generic.size();
+  // The swap frame is not a specialised frame of the steady state.
+  t.specialised_frame_seconds =
+      Summary::of(std::vector<double>(specialised.begin() + 1, specialised.end())).median;
+  double slowdown = 0;
+  if (generic.size() > 1) {
+    const std::vector<double> steady(generic.begin() + 1, generic.end());
+    const double median = Summary::of(steady).median;
+    t.generic_frame_seconds = median;
+    t.slowest_frame_ratio = Summary::of(steady).max / median;
+    for (double g : steady) slowdown += std::max(0.0, g - median);
+  }
+  const double generic_frame = t.generic_frame_seconds.value_or(t.first_result_seconds);
+  const double saving = generic_frame - t.specialised_frame_seconds;
+  const double cost = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds) + slowdown;
+  t.break_even_frames = saving > 0 ? cost / saving : std::numeric_limits<double>::infinity();
+  return t;
+}
+
 // One row's timed frames: the whole sample set through Shader::shade on the run's Context.
 class FrameRuns {
  public:
@@ -448,6 +516,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
     ShadeOptions base;
     base.precision = mode.precision;
     base.half_storage = mode.half_storage;
+    base.specialise = Specialise::Always;
     ShadeOptions generic = base;
     generic.specialise = Specialise::Never;
 
@@ -489,6 +558,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
         try {
           if (specialised) {
             apply_builds(r, measure_builds(build_shader, opt.device, fs.scene, probe, o));
+            r.tiering = measure_tiering(opt.device, fs.scene, samples, probe, o, dbl);
           } else if (generic_builds) {
             apply_builds(r, *generic_builds);
           } else {
@@ -620,9 +690,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
     f["specular"] = fs.specular;
     f["shininess"] = fs.specular ? Json(fs.shininess) : Json(nullptr);
     {
-      const std::string options =
-          kernel_config(DeviceInfo{}, ShadeOptions{}, fs.scene, derive_lights(fs.scene))
-              .build_options();
+      const std::string options = build_shader.kernel_options(fs.scene);
       const std::size_t at = options.find(" -DCLSHADE_SPECIALISED");
       f["specialised_defines"] = at == std::string::npos ? "" : options.substr(at);
     }
