@@ -196,9 +196,20 @@ Context adopt_opencl(cl_context context, cl_device_id device, cl_command_queue q
     throw InputError(std::string("adopt_opencl: the queue is not a valid command queue (") +
                      opencl_error_name(err) + ")");
   if (queue_context != context)
-    throw InputError("adopt_opencl: the queue belongs to another context than the one given");
+    throw InputError(
+        "adopt_opencl: the queue belongs to another OpenCL context than the one given; create "
+        "the queue in that context (or pass the queue's own context)");
   if (queue_device != device)
-    throw InputError("adopt_opencl: the queue belongs to another device than the one given");
+    throw InputError(
+        "adopt_opencl: the queue belongs to another device than the one given; create the "
+        "queue for that device (or pass the queue's own device)");
+  // Every call relies on the queue's order (staging, then the kernels, then the read-back).
+  cl_command_queue_properties properties = 0;
+  err = clGetCommandQueueInfo(queue, CL_QUEUE_PROPERTIES, sizeof(properties), &properties, nullptr);
+  if (err == CL_SUCCESS && (properties & CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE))
+    throw InputError(
+        "adopt_opencl: the queue executes out of order (CL_QUEUE_OUT_OF_ORDER_EXEC_MODE_ENABLE); "
+        "clshade needs an in-order queue: create one for it in the same context");
   cl_uint count = 0;
   err = clGetContextInfo(context, CL_CONTEXT_NUM_DEVICES, sizeof(count), &count, nullptr);
   std::vector<cl_device_id> devices(count);

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -16,6 +17,7 @@
 #include "plan.hpp"
 #include "shade_path.hpp"
 #include "shader_call.hpp"
+#include "validate.hpp"
 
 namespace clshade {
 
@@ -23,9 +25,11 @@ struct PendingShade::State {
   explicit State(const Context& c) : context(c) {}
   Context context;  // a handle: the queue and the programs outlive the call
   Context::Impl* ctx = nullptr;
-  std::vector<cl::Buffer> buffers;  // the scene, the state, the padded tail
+  std::vector<cl::Buffer> buffers;  // the scene, the states, the padded tail
   cl::Buffer state;
-  StateCounts counts;
+  // The destination of a non-blocking read: shared with a callback on `done`, so that it
+  // outlives a PendingShade dropped before its commands complete.
+  std::shared_ptr<StateCounts> counts = std::make_shared<StateCounts>();
   std::vector<cl::Event> kernels;
   cl::Event done;
   ShadeStats stats;
@@ -43,7 +47,9 @@ PendingShade make_pending_shade(std::unique_ptr<PendingShade::State> state) {
   return PendingShade(std::move(state));
 }
 
-cl_event PendingShade::event() const { return state_ && !state_->waited ? state_->done() : nullptr; }
+cl_event PendingShade::event() const {
+  return state_ && !state_->waited ? state_->done() : nullptr;
+}
 
 ShadeStats PendingShade::wait() {
   if (!state_ || state_->waited)
@@ -54,12 +60,15 @@ ShadeStats PendingShade::wait() {
     s.done.wait();
     return 0;
   });
-  if (s.counts.nonfinite > 0 && s.policy == NonFinitePolicy::Reject) {
-    throw InputError(std::to_string(s.counts.nonfinite) +
+  const StateCounts& counts = *s.counts;
+  if (counts.nonfinite > 0 && s.policy == NonFinitePolicy::Reject) {
+    throw InputError(std::to_string(counts.nonfinite) +
                      " samples have non-finite positions or normals; the first is sample " +
-                     std::to_string(s.counts.first_nonfinite) + " (nothing was shaded)");
+                     std::to_string(counts.first_nonfinite) +
+                     " (nothing was shaded; fix or mask them, or shade them as 0 with "
+                     "NonFinitePolicy::ShadeAsZero)");
   }
-  s.stats.nonfinite_samples = s.counts.nonfinite;
+  s.stats.nonfinite_samples = counts.nonfinite;
   s.stats.kernel_seconds = kernel_seconds(*s.ctx, s.kernels);
   s.stats.total_seconds = seconds_since(s.t0);
   return s.stats;
@@ -88,6 +97,31 @@ void check_buffer(const Context::Impl& ctx, cl_mem m, const char* name, std::siz
                      std::to_string(count * element) + " (" + what + ")");
 }
 
+// The caller's wait list, checked before anything is enqueued: a null event, or one of another
+// context, would otherwise fail inside the driver halfway through the call.
+std::vector<cl::Event> checked_wait_list(const Context::Impl& ctx,
+                                         const std::vector<cl_event>& wait_list) {
+  std::vector<cl::Event> events;
+  for (std::size_t i = 0; i < wait_list.size(); ++i) {
+    const std::string name = "enqueue_shade: wait_list[" + std::to_string(i) + "]";
+    if (!wait_list[i]) throw InputError(name + " is null; pass only events that exist");
+    cl_context c = nullptr;
+    const cl_int err = clGetEventInfo(wait_list[i], CL_EVENT_CONTEXT, sizeof(c), &c, nullptr);
+    if (err != CL_SUCCESS)
+      throw InputError(name + " is not a valid event (" + opencl_error_name(err) + ")");
+    if (c != ctx.context())
+      throw InputError(name +
+                       " belongs to another OpenCL context than the shader's; a queue can wait "
+                       "only for events of its own context");
+    events.push_back(cl::Event(wait_list[i], true));
+  }
+  return events;
+}
+
+void CL_CALLBACK release_counts(cl_event, cl_int, void* counts) {
+  delete static_cast<std::shared_ptr<StateCounts>*>(counts);
+}
+
 }  // namespace
 
 PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
@@ -107,7 +141,13 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     throw InputError(
         "shade_device: OriginMode::Auto needs the positions on the host; give positions "
         "relative to an origin (OriginMode::Given) instead");
+  check_options(options, Outputs{}, 0);
   const std::size_t n = samples.count;
+  // Sample indices are 32-bit on the device (the first non-finite one, the general list).
+  if (n > 0xffffffffu)
+    throw InputError("shade_device: " + std::to_string(n) +
+                     " samples are more than one call takes (2^32 - 1); split them into several "
+                     "calls");
   const bool dbl = options.precision == Precision::Reference;
   const std::size_t real = dbl ? 8 : 4;
   if (n > 0) {
@@ -129,6 +169,7 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     if (out.diffuse) check_buffer(ctx, out.diffuse.mem, "diffuse", n, 3 * real, unit);
     if (out.specular) check_buffer(ctx, out.specular.mem, "specular", n, 3 * real, unit);
   }
+  std::vector<cl::Event> user_wait = checked_wait_list(ctx, wait_list);
   const LightModel lights = derive_lights(scene);
   const Plan plan = make_plan(ctx.info, options, scene, lights);
   const std::array<double, 3> origin =
@@ -139,7 +180,8 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
   pending->ctx = &ctx;
   pending->stats = base_stats(plan, n, lights.lights.size());
   ReadyProgram program = ready_program(ctx, plan, true);
-  pending->stats.build_seconds = program.seconds() + first_launch(ctx, *program.entry, plan, KernelRole::Validate);
+  pending->stats.build_seconds =
+      program.seconds() + first_launch(ctx, *program.entry, plan, KernelRole::Validate);
   ShadingKernels& kernels = shading_kernels(*program.entry);
   cl_call([&] {
     const SceneBuffers scene_buffers = upload_scene(ctx, packed);
@@ -156,8 +198,6 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
                                : CLSHADE_FLAG_ZERO_NONFINITE;
     pending->state = call_state(ctx, (n + lanes - 1) / lanes);
     args.state = pending->state();
-    std::vector<cl::Event> user_wait;
-    for (cl_event e : wait_list) user_wait.push_back(cl::Event(e, true));
     if (!user_wait.empty()) ctx.queue.enqueueMarkerWithWaitList(&user_wait);
     // The whole work-items straight from the caller's buffers, the rest through a work-item's
     // worth of device buffers padded with background samples. Both are checked before either
@@ -182,14 +222,21 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     }
     cl_mem user_out[4] = {out.rgb.mem, out.ambient.mem, out.diffuse.mem, out.specular.mem};
     cl::Buffer tail_out[4];
+    cl::Buffer tail_state;
     if (tail > 0) {
       KernelArgs a = args;
       a.dispatch.count = lanes;
       a.dispatch.tile_base = whole;  // so that the tail's samples are reported by their index
+      // A state of its own: shade_general takes every work-item its state lists, and the tail's
+      // work-item 0 is not the whole part's.
+      tail_state = call_state(ctx, 1);
+      pending->buffers.push_back(tail_state);
+      a.state = tail_state();
       auto padded = [&](cl_mem src, std::size_t elem) {
         cl::Buffer b(ctx.context, CL_MEM_READ_WRITE, lanes * elem);
         ctx.queue.enqueueFillBuffer(b, cl_uchar{0}, 0, lanes * elem);
-        if (src) ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
+        if (src)
+          ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
         pending->buffers.push_back(b);
         return b();
       };
@@ -204,34 +251,54 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
       std::vector<cl_uchar> pad_mask(lanes, 0);
       std::fill(pad_mask.begin(), pad_mask.begin() + tail, cl_uchar{1});
       cl::Buffer m(ctx.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, lanes, pad_mask.data());
-      if (samples.mask) ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
+      if (samples.mask)
+        ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
       pending->buffers.push_back(m);
       a.mask = m();
+      // The tail's outputs start as the caller's values: a rejected call, which shades nothing,
+      // then copies back what was there.
       cl_mem* outs[4] = {&a.rgb, &a.ambient, &a.diffuse, &a.specular};
       for (int i = 0; i < 4; ++i) {
         if (!user_out[i]) continue;
         tail_out[i] = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, 3 * lanes * real);
+        ctx.queue.enqueueCopyBuffer(cl::Buffer(user_out[i], true), tail_out[i], 3 * whole * real, 0,
+                                    3 * tail * real);
         pending->buffers.push_back(tail_out[i]);
         *outs[i] = tail_out[i]();
       }
       dispatches.push_back(a);
     }
-    for (const KernelArgs& a : dispatches)
+    // Every part is validated into the call's state; the tail's state then takes its counts.
+    for (const KernelArgs& a : dispatches) {
+      KernelArgs v = a;
+      v.state = pending->state();
       pending->kernels.push_back(
-          enqueue_kernel(ctx, kernels.validate, plan, a, a.dispatch.count / lanes));
+          enqueue_kernel(ctx, kernels.validate, plan, v, a.dispatch.count / lanes));
+    }
+    if (tail_state())
+      ctx.queue.enqueueCopyBuffer(pending->state, tail_state,
+                                  CLSHADE_STATE_NONFINITE * sizeof(cl_uint),
+                                  CLSHADE_STATE_NONFINITE * sizeof(cl_uint), 2 * sizeof(cl_uint));
     for (const KernelArgs& a : dispatches)
       pending->kernels.push_back(enqueue_shading(ctx, kernels, plan, a));
     for (const KernelArgs& a : dispatches)
-      pending->kernels.push_back(enqueue_kernel(ctx, kernels.general, plan, a,
-                                                std::max<std::size_t>(a.dispatch.count / lanes, 1)));
+      pending->kernels.push_back(enqueue_kernel(
+          ctx, kernels.general, plan, a, std::max<std::size_t>(a.dispatch.count / lanes, 1)));
     for (int i = 0; i < 4; ++i) {
       if (!tail_out[i]()) continue;
-      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0,
-                                  3 * whole * real, 3 * tail * real);
+      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0, 3 * whole * real,
+                                  3 * tail * real);
     }
     std::vector<cl::Event> reads;
-    read_counts(ctx, pending->state, &pending->counts, reads);
+    read_counts(ctx, pending->state, pending->counts.get(), reads);
     pending->done = reads.back();
+    auto* keep = new std::shared_ptr<StateCounts>(pending->counts);
+    const cl_int err = clSetEventCallback(pending->done(), CL_COMPLETE, release_counts, keep);
+    if (err != CL_SUCCESS) {
+      // Without the callback the counts must outlive the read some other way: wait for it.
+      delete keep;
+      pending->done.wait();
+    }
     return 0;
   });
   return make_pending_shade(std::move(pending));

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "clshade/errors.hpp"
+#include "validate.hpp"
 
 namespace clshade {
 namespace {
@@ -171,9 +172,8 @@ void shade_reference(const Scene& scene, const Samples& samples, double* rgb, do
     throw InputError("sample arrays have mismatched lengths: " + std::to_string(count) +
                      " positions, " + std::to_string(samples.mask_count) + " mask values");
   }
-  if (count > 0 && (samples.positions.empty() || samples.normals.empty())) {
-    throw InputError("sample arrays: positions and normals are required");
-  }
+  check_vec3_input(samples.positions, "positions");
+  check_vec3_input(samples.normals, "normals");
   // Checked up front so that a bad index leaves the outputs untouched. Masked-out samples are
   // never shaded, so their index is not looked at.
   const std::size_t material_total = scene.materials().size();

@@ -90,6 +90,7 @@ PrepareStats Shader::prepare(const Scene& scene, const ShadeOptions& options) co
   const Plan plan = make_plan(ctx.info, options, scene, derive_lights(scene));
   // Both kernels: a call whose samples need the general kernel then compiles nothing either.
   ReadyProgram r = ready_program(ctx, plan, true);
+  r.launch_seconds += first_launch(ctx, *r.entry, plan, KernelRole::Validate);  // shade_device's
   PrepareStats stats;
   stats.source = r.origin == ProgramOrigin::Memory ? PrepareStats::Source::Memory
                  : r.origin == ProgramOrigin::Disk ? PrepareStats::Source::Disk

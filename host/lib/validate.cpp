@@ -171,7 +171,32 @@ void check_length(const Span<T>& a, const char* name, std::size_t per_sample, st
                    " samples)");
 }
 
+template <typename E>
+void check_enum(E value, E last, const char* name) {
+  const auto v = static_cast<int>(value);
+  if (v < 0 || v > static_cast<int>(last))
+    throw InputError(std::string("ShadeOptions::") + name + " holds " + std::to_string(v) +
+                     ", which is none of its enumerators");
+}
+
 }  // namespace
+
+void check_vec3_input(const Vec3Input& v, const char* name) {
+  if (v.count == 0) return;
+  const std::string n = std::to_string(v.count);
+  if (v.is_planar()) {
+    const char* missing = !v.x ? "x" : !v.y ? "y" : !v.z ? "z" : nullptr;
+    if (missing)
+      throw InputError(std::string(name) + ": the " + missing + " array is null for " + n +
+                       " samples; give three planar arrays (Vec3Input::planar) or one "
+                       "interleaved array (Vec3Input::interleaved)");
+  } else if (v.stride_bytes < 3 * sizeof(float)) {
+    throw InputError(std::string(name) + ": an interleaved stride of " +
+                     std::to_string(v.stride_bytes) +
+                     " bytes is smaller than 3 floats; give the distance between consecutive "
+                     "elements in bytes (12 for xyz, 16 for xyzw)");
+  }
+}
 
 void check_outputs(const Outputs& out, std::size_t n) {
   if (n == 0) return;
@@ -185,6 +210,21 @@ void check_outputs(const Outputs& out, std::size_t n) {
 }
 
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t n) {
+  check_enum(options.precision, Precision::Fast, "precision");
+  check_enum(options.shape, KernelShape::Scalar, "shape");
+  check_enum(options.specialise, Specialise::Always, "specialise");
+  check_enum(options.nonfinite, NonFinitePolicy::ShadeAsZero, "nonfinite");
+  check_enum(options.origin_mode, OriginMode::Auto, "origin_mode");
+  if (options.origin_mode == OriginMode::Given) {
+    const auto& o = options.origin;
+    if (!std::isfinite(o[0]) || !std::isfinite(o[1]) || !std::isfinite(o[2])) {
+      std::ostringstream os;
+      os << "ShadeOptions::origin (" << o[0] << ", " << o[1] << ", " << o[2]
+         << ") is not finite; OriginMode::Given needs the finite world point the positions are "
+            "relative to";
+      throw InputError(os.str());
+    }
+  }
   if (out.rgb_double && options.precision != Precision::Reference)
     throw InputError("Outputs::rgb_double needs precision 'reference'");
   const double t = options.cull_threshold;
@@ -207,7 +247,8 @@ SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs&
   const std::size_t n = s.positions.count;
   if (s.normals.count != n) mismatch(n, "normals", s.normals.count);
   if (n == 0) return scan;
-  if (s.positions.empty() || s.normals.empty()) throw InputError("positions or normals are null");
+  check_vec3_input(s.positions, "positions");
+  check_vec3_input(s.normals, "normals");
   if (s.material_u16 && s.material_u32)
     throw InputError("give either 16-bit or 32-bit material indices, not both");
   if (s.has_materials() && s.material_count != n) mismatch(n, "material indices", s.material_count);
@@ -243,7 +284,8 @@ SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs&
     throw InputError(std::to_string(scan.nonfinite) +
                      " samples have non-finite positions or normals; the first is sample " +
                      std::to_string(first_nonfinite) + " with " +
-                     describe_nonfinite(s, first_nonfinite));
+                     describe_nonfinite(s, first_nonfinite) +
+                     "; fix or mask them, or shade them as 0 with NonFinitePolicy::ShadeAsZero");
   }
   if (first_bad_material != std::numeric_limits<std::size_t>::max()) {
     throw InputError("sample " + std::to_string(first_bad_material) + ": material index " +

@@ -25,10 +25,15 @@ struct SampleScan {
   std::array<double, 3> lo{0, 0, 0}, hi{0, 0, 0};
 };
 
+// Throws InputError, naming the input, for a planar input with a null array or an interleaved one
+// whose stride is under 3 floats (a hand-built Vec3Input, which the factories would refuse).
+void check_vec3_input(const Vec3Input& v, const char* name);
+
 // Output arrays that are missing or too short for `samples` samples.
 void check_outputs(const Outputs& out, std::size_t samples);
 
-// Options that are wrong whatever the samples (culling, output types).
+// Options that are wrong whatever the samples (culling, output types, enumerators out of range,
+// a non-finite origin).
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t samples);
 
 // Throws InputError for mismatched lengths, missing arrays, a material index beyond the scene's

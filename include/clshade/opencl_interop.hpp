@@ -30,8 +30,8 @@ namespace clshade {
 
 // Wraps an existing context, device and queue (retained, released when the last copy of the
 // Context goes). Throws InputError unless the device belongs to the context and the queue to
-// both. Kernel times are measured only when the queue was created with
-// CL_QUEUE_PROFILING_ENABLE (ShadeStats::kernel_seconds is absent otherwise).
+// both, and the queue runs its commands in order. Kernel times are measured only when the queue
+// was created with CL_QUEUE_PROFILING_ENABLE (ShadeStats::kernel_seconds is absent otherwise).
 Context adopt_opencl(cl_context context, cl_device_id device, cl_command_queue queue);
 
 cl_context opencl_context(const Context& context);
@@ -66,7 +66,10 @@ struct DeviceOutputs {
   DeviceBuffer ambient, diffuse, specular;
 };
 
-// A shading call in flight on the context's queue (enqueue_shade).
+// A shading call in flight on the context's queue (enqueue_shade). It holds the Context, so the
+// queue and the programs outlive the Shader and the caller's copies. Dropping it unwaited leaves
+// the commands to complete on their own (the outputs are written all the same) and reports
+// nothing.
 class PendingShade {
  public:
   PendingShade();
@@ -92,12 +95,14 @@ class PendingShade {
   std::unique_ptr<State> state_;
 };
 
-// Enqueues the shading of `samples` into `out` on the shader's queue, after `wait_list`, and
-// returns at once. Buffers' contexts and sizes and the options are checked before anything is
-// enqueued (InputError). The samples' finiteness is checked on the device, before shading:
-// NonFinitePolicy::Reject then shades nothing and PendingShade::wait() throws;
-// ShadeAsZero shades those samples as 0 and counts them. Material indices are clamped to the
-// table on the device (no out-of-bounds read); they are not validated.
+// Enqueues the shading of `samples` into `out` on the shader's queue, after `wait_list` (events
+// of the shader's context), and returns at once. The buffers' contexts and sizes, the wait list
+// and the options are checked before anything is enqueued (InputError). The buffers stay the
+// caller's: clshade keeps no reference to them past the call (OpenCL itself keeps a released
+// buffer until the commands that use it have finished). The samples' finiteness is checked on the
+// device, before shading: NonFinitePolicy::Reject then shades nothing and PendingShade::wait()
+// throws; ShadeAsZero shades those samples as 0 and counts them. Material indices are clamped to
+// the table on the device (no out-of-bounds read); they are not validated.
 PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
                            const DeviceOutputs& out, const ShadeOptions& options = {},
                            const std::vector<cl_event>& wait_list = {});
