@@ -11,12 +11,24 @@ endif()
 
 option(CLSHADE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_BUILD_TOOLS "Build the clshade and clshade-bench tools" ${PROJECT_IS_TOP_LEVEL})
+option(CLSHADE_IO "Build clshade::io: G-buffers and images on disk and the demo geometry (needs OpenImageIO)" ON)
 
 include(GNUInstallDirs)
 include(cmake/embed.cmake)
 include(cmake/sanitizers.cmake)
+if(NOT CLSHADE_IO AND (CLSHADE_BUILD_TESTS OR CLSHADE_BUILD_TOOLS OR CLSHADE_FUZZ))
+  message(FATAL_ERROR "the tests, the tools and the fuzzers read and write images: they need "
+    "CLSHADE_IO=ON (or turn them off: -DCLSHADE_BUILD_TESTS=OFF -DCLSHADE_BUILD_TOOLS=OFF)")
+endif()
 
 include(cmake/clshadeDependencies.cmake)
+if(CLSHADE_IO)
+  include(cmake/clshadeIoDependencies.cmake)
+  if(NOT OpenImageIO_FOUND)
+    message(FATAL_ERROR "OpenImageIO was not found; clshade::io needs it (Debian: apt-get install "
+      "libopenimageio-dev), or configure with -DCLSHADE_IO=OFF for the core library alone")
+  endif()
+endif()
 
 # Kernels are real .cl files; they are embedded as raw strings at build time so the
 # library needs no files at run time. Order matters: later files use earlier ones.
@@ -55,10 +67,7 @@ add_library(clshade
   host/lib/interop.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp
-  host/lib/gbuffer_exr.cpp
-  host/lib/image_io.cpp
   host/lib/embedded.cpp
-  host/lib/demo_gbuffer.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_kernels.hpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/clshade_scenes.hpp)
 add_library(clshade::clshade ALIAS clshade)
@@ -69,10 +78,24 @@ target_include_directories(clshade
 target_compile_definitions(clshade PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 # OpenCL is public because opencl_interop.hpp exposes cl_mem; the other dependencies stay private.
-target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json glm::glm
+target_link_libraries(clshade PUBLIC OpenCL::OpenCL PRIVATE nlohmann_json::nlohmann_json glm::glm
   Threads::Threads)
 target_compile_options(clshade PRIVATE -Wall -Wextra)
 set_target_properties(clshade PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# clshade::io: what reads and writes files through OpenImageIO (include/clshade/image_io.hpp) and
+# the demo geometry (include/clshade/demo.hpp), so that the core needs no image library.
+if(CLSHADE_IO)
+  add_library(clshade_io
+    host/io/atomic_write.cpp
+    host/io/gbuffer_exr.cpp
+    host/io/image_io.cpp
+    host/io/demo_gbuffer.cpp)
+  add_library(clshade::io ALIAS clshade_io)
+  target_link_libraries(clshade_io PUBLIC clshade PRIVATE OpenImageIO::OpenImageIO)
+  target_compile_options(clshade_io PRIVATE -Wall -Wextra)
+  set_target_properties(clshade_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+endif()
 
 # Before any add_subdirectory that registers tests (bench/ has a smoke test).
 if(CLSHADE_BUILD_TESTS)
@@ -83,27 +106,38 @@ if(CLSHADE_BUILD_TOOLS)
   add_executable(clshade-cli host/cli/main.cpp host/cli/args.cpp host/cli/render.cpp host/cli/shade.cpp
     host/cli/devices.cpp host/cli/warm.cpp)
   set_target_properties(clshade-cli PROPERTIES OUTPUT_NAME clshade)
-  target_link_libraries(clshade-cli PRIVATE clshade)
+  target_link_libraries(clshade-cli PRIVATE clshade clshade_io)
   target_compile_options(clshade-cli PRIVATE -Wall -Wextra)
   install(TARGETS clshade-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   add_subdirectory(bench)
 endif()
 
-# Package: find_package(clshade CONFIG REQUIRED) then link clshade::clshade.
+# Package: find_package(clshade CONFIG REQUIRED) then link clshade::clshade; with COMPONENTS io,
+# clshade::io too (cmake/clshadeConfig.cmake.in).
 include(CMakePackageConfigHelpers)
+set(CLSHADE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
 install(TARGETS clshade EXPORT clshadeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/clshade DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(EXPORT clshadeTargets NAMESPACE clshade:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
+install(EXPORT clshadeTargets NAMESPACE clshade:: DESTINATION ${CLSHADE_INSTALL_CMAKEDIR})
+if(CLSHADE_IO)
+  install(TARGETS clshade_io EXPORT clshadeIoTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+  install(EXPORT clshadeIoTargets NAMESPACE clshade:: DESTINATION ${CLSHADE_INSTALL_CMAKEDIR})
+  install(DIRECTORY include/clshade DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+else()
+  install(DIRECTORY include/clshade DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    PATTERN image_io.hpp EXCLUDE PATTERN demo.hpp EXCLUDE)
+endif()
 configure_package_config_file(cmake/clshadeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
+  INSTALL_DESTINATION ${CLSHADE_INSTALL_CMAKEDIR})
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/clshadeConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfigVersion.cmake
-  cmake/clshadeDependencies.cmake
-  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
+  cmake/clshadeDependencies.cmake cmake/clshadeIoDependencies.cmake
+  DESTINATION ${CLSHADE_INSTALL_CMAKEDIR})
 
 if(CLSHADE_BUILD_TESTS)
   add_subdirectory(tests)

@@ -37,7 +37,8 @@ target_include_directories(clshade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
   ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_SOURCE_DIR}/host/lib ${CMAKE_SOURCE_DIR}/kernels)
 target_compile_definitions(clshade-bench PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
-target_link_libraries(clshade-bench PRIVATE clshade nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX)
+target_link_libraries(clshade-bench PRIVATE clshade clshade_io nlohmann_json::nlohmann_json
+  OpenMP::OpenMP_CXX)
 target_compile_options(clshade-bench PRIVATE -Wall -Wextra)
 # The host peers are built the way someone tuning them for this machine would. -ffast-math only
 # compiles openmp.cpp (glibc's vector powf needs it); it is not a link flag, so crtfastmath's

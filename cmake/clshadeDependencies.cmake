@@ -1,24 +1,7 @@
-# Finds clshade's dependencies; used by the build and by the installed package config.
+# Finds the dependencies of clshade::clshade; used by the build and by the installed package
+# config. OpenImageIO is clshade::io's alone (clshadeIoDependencies.cmake).
 include(CMakeFindDependencyMacro)
 find_dependency(OpenCL)
-find_dependency(OpenImageIO CONFIG)
 find_dependency(nlohmann_json CONFIG)
 find_dependency(glm CONFIG)
 find_dependency(Threads)
-
-# Debian 12's OpenImageIO package names /usr/include/opencv4 as an include directory even when
-# OpenCV is not installed, which CMake rejects. Keep only the directories that exist.
-if(TARGET OpenImageIO::OpenImageIO)
-  foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
-    get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
-    if(dirs)
-      set(kept)
-      foreach(d ${dirs})
-        if(EXISTS "${d}" OR d MATCHES "^\\$<")
-          list(APPEND kept "${d}")
-        endif()
-      endforeach()
-      set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${kept}")
-    endif()
-  endforeach()
-endif()

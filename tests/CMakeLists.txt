@@ -5,7 +5,7 @@ find_package(GTest REQUIRED)
 set(CLSHADE_TEST_GLOB "*" CACHE STRING "Which tests/<glob>_test.cpp files to build")
 file(GLOB CLSHADE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${CLSHADE_TEST_GLOB}_test.cpp)
 add_executable(clshade_tests ${CLSHADE_TEST_SOURCES} test_support.cpp)
-target_link_libraries(clshade_tests PRIVATE clshade GTest::gtest GTest::gtest_main OpenImageIO::OpenImageIO
+target_link_libraries(clshade_tests PRIVATE clshade clshade_io GTest::gtest GTest::gtest_main OpenImageIO::OpenImageIO
   nlohmann_json::nlohmann_json glm::glm)
 target_include_directories(clshade_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/kernels
   ${CMAKE_SOURCE_DIR}/host/lib

@@ -1,5 +1,5 @@
-// The embedded demo geometry behind `clshade render`: a G-buffer computed analytically on the
-// host (ray casts against spheres, a ground plane and two tessellated spheres).
+// The embedded demo geometry behind `clshade render` (clshade::io): a G-buffer computed
+// analytically on the host (ray casts against spheres, a ground plane and two tessellated spheres).
 #pragma once
 
 #include "clshade/image_io.hpp"

@@ -1,4 +1,4 @@
-// G-buffers and images on disk (OpenImageIO).
+// G-buffers and images on disk (OpenImageIO): clshade::io, find_package(clshade COMPONENTS io).
 #pragma once
 
 #include <cstddef>

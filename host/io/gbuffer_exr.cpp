@@ -12,11 +12,11 @@
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "atomic_write.hpp"
 #include "clshade/errors.hpp"
 #include "clshade/image_io.hpp"
 
@@ -401,13 +401,6 @@ void screen_exr_header(const std::string& path) {
   }
 }
 
-std::string temporary_path_for(const std::string& path) {
-  std::random_device rd;
-  std::ostringstream name;
-  name << path << ".tmp-" << ::getpid() << '-' << std::hex << rd() << ".exr";
-  return name.str();
-}
-
 }  // namespace
 
 GBuffer load_gbuffer_exr(const std::string& path) {
@@ -567,25 +560,9 @@ void save_gbuffer_exr(const std::string& path, const GBuffer& gbuffer) {
     }
   }
 
-  const std::string tmp = temporary_path_for(path);
-  auto fail = [&](const std::string& reason) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw InputError("cannot write G-buffer '" + path + "': " + reason);
-  };
-  auto out = OIIO::ImageOutput::create(tmp);
-  if (!out) fail(OIIO::geterror());
-  if (!out->open(tmp, spec)) fail(out->geterror());
   // TypeUnknown: the data is in the file's per-channel formats.
-  if (!out->write_image(OIIO::TypeDesc::UNKNOWN, words.data())) {
-    const std::string err = out->geterror();
-    out->close();
-    out.reset();
-    fail(err);
-  }
-  if (!out->close()) fail(out->geterror());
-  out.reset();
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
+  write_image_atomically(path, "cannot write G-buffer", ".exr", spec, OIIO::TypeDesc::UNKNOWN,
+                         words.data());
 }
 
 }  // namespace clshade

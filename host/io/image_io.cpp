@@ -2,20 +2,14 @@
 #include "clshade/image_io.hpp"
 
 #include <OpenImageIO/imageio.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cctype>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
-#include <memory>
-#include <random>
 #include <set>
-#include <sstream>
 
+#include "atomic_write.hpp"
 #include "clshade/errors.hpp"
 
 namespace clshade {
@@ -26,39 +20,6 @@ std::string lower_extension(const std::string& path) {
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return ext;
-}
-
-// Beside the target so the rename stays on one file system; the real extension goes last
-// because OIIO picks the writer from it.
-std::string temporary_path_for(const std::string& path, const std::string& ext) {
-  std::random_device rd;
-  std::ostringstream name;
-  name << path << ".tmp-" << ::getpid() << '-' << std::hex << rd() << ext;
-  return name.str();
-}
-
-// Writes the whole image to a temporary file, then renames it over `path`, so a reader never
-// sees a partial file and a failure leaves nothing behind.
-void write_atomically(const std::string& path, const std::string& ext, const OIIO::ImageSpec& spec,
-                      OIIO::TypeDesc format, const void* data) {
-  const std::string tmp = temporary_path_for(path, ext);
-  auto fail = [&](const std::string& reason) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
-    throw InputError("cannot write '" + path + "': " + reason);
-  };
-  auto out = OIIO::ImageOutput::create(tmp);
-  if (!out) fail(OIIO::geterror());
-  if (!out->open(tmp, spec)) fail(out->geterror());
-  if (!out->write_image(format, data)) {
-    const std::string err = out->geterror();
-    out->close();
-    out.reset();
-    fail(err);
-  }
-  if (!out->close()) fail(out->geterror());
-  out.reset();
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) fail(std::strerror(errno));
 }
 
 }  // namespace
@@ -120,7 +81,7 @@ void write_image(const std::string& path, int width, int height,
     }
     OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
-    write_atomically(path, ext, spec, OIIO::TypeDesc::UINT8, codes.data());
+    write_image_atomically(path, "cannot write", ext, spec, OIIO::TypeDesc::UINT8, codes.data());
     return;
   }
 
@@ -142,7 +103,8 @@ void write_image(const std::string& path, int width, int height,
     }
     first_channel += k;
   }
-  write_atomically(path, ext, spec, OIIO::TypeDesc::FLOAT, interleaved.data());
+  write_image_atomically(path, "cannot write", ext, spec, OIIO::TypeDesc::FLOAT,
+                         interleaved.data());
 }
 
 }  // namespace clshade
