@@ -97,6 +97,11 @@ if(CLSHADE_IO)
   set_target_properties(clshade_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
 endif()
 
+# The scenes' JSON, for add_subdirectory users (the installed package sets it too).
+if(NOT PROJECT_IS_TOP_LEVEL)
+  set(clshade_SCENE_DIR ${CMAKE_CURRENT_SOURCE_DIR}/scenes PARENT_SCOPE)
+endif()
+
 # Before any add_subdirectory that registers tests (bench/ has a smoke test).
 if(CLSHADE_BUILD_TESTS)
   enable_testing()
@@ -116,6 +121,7 @@ endif()
 # clshade::io too (cmake/clshadeConfig.cmake.in).
 include(CMakePackageConfigHelpers)
 set(CLSHADE_INSTALL_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/clshade)
+set(CLSHADE_INSTALL_SCENEDIR ${CMAKE_INSTALL_DATADIR}/clshade/scenes)
 install(TARGETS clshade EXPORT clshadeTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
@@ -130,9 +136,11 @@ else()
   install(DIRECTORY include/clshade DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
     PATTERN image_io.hpp EXCLUDE PATTERN demo.hpp EXCLUDE)
 endif()
+install(FILES ${CLSHADE_SCENE_SOURCES} DESTINATION ${CLSHADE_INSTALL_SCENEDIR})
 configure_package_config_file(cmake/clshadeConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake
-  INSTALL_DESTINATION ${CLSHADE_INSTALL_CMAKEDIR})
+  INSTALL_DESTINATION ${CLSHADE_INSTALL_CMAKEDIR}
+  PATH_VARS CLSHADE_INSTALL_SCENEDIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/clshadeConfigVersion.cmake
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfigVersion.cmake

@@ -1,11 +1,13 @@
 // Shades a few samples of a one-material, one-light scene built in code on the default OpenCL
-// device and compares them with the double-precision host reference. Exit code 0 only when
-// every value is finite and close to the reference.
+// device and compares them with the double-precision host reference, and reads the installed
+// scenes (CONSUMER_SCENE_DIR, the package's clshade_SCENE_DIR). Exit code 0 only when every value
+// is finite and close to the reference and every installed scene is the library's embedded one.
 #include <clshade/clshade.hpp>
 #include <clshade/opencl_interop.hpp>
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <string>
 #include <vector>
 
 int main() {
@@ -96,6 +98,18 @@ int main() {
       return 1;
     }
     std::printf("%zu samples match the reference\n", n);
+
+    for (const std::string& name : clshade::embedded_scene_names()) {
+      const std::string path = std::string(CONSUMER_SCENE_DIR) + "/" + name + ".json";
+      const clshade::Scene installed = clshade::Scene::from_json_file(path);
+      if (clshade::scene_to_json(installed.desc()) !=
+          clshade::scene_to_json(clshade::embedded_scene(name).desc())) {
+        std::fprintf(stderr, "%s differs from the embedded scene '%s'\n", path.c_str(),
+                     name.c_str());
+        return 1;
+      }
+      std::printf("%s is the embedded scene '%s'\n", path.c_str(), name.c_str());
+    }
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
