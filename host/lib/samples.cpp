@@ -1,6 +1,7 @@
 #include "clshade/samples.hpp"
 
 #include <cstring>
+#include <string>
 
 #include "clshade/errors.hpp"
 
@@ -17,8 +18,8 @@ Vec3Input Vec3Input::planar(const float* x, const float* y, const float* z, std:
 
 Vec3Input Vec3Input::planar(Span<const float> x, Span<const float> y, Span<const float> z) {
   if (x.size != y.size || x.size != z.size) {
-    throw InputError("planar arrays have mismatched lengths: x " + std::to_string(x.size) +
-                     ", y " + std::to_string(y.size) + ", z " + std::to_string(z.size));
+    throw InputError("planar arrays have mismatched lengths: x " + std::to_string(x.size) + ", y " +
+                     std::to_string(y.size) + ", z " + std::to_string(z.size));
   }
   return planar(x.data, y.data, z.data, x.size);
 }
@@ -68,6 +69,17 @@ void SampleBuffer::resize(std::size_t n) {
 }
 
 Samples SampleBuffer::view() const {
+  // Samples carries one count per Vec3Input: arrays of different lengths would be read past the
+  // shorter one's end.
+  const std::vector<float>* arrays[6] = {&px, &py, &pz, &nx, &ny, &nz};
+  const char* names[6] = {"px", "py", "pz", "nx", "ny", "nz"};
+  for (int k = 1; k < 6; ++k) {
+    if (arrays[k]->size() != px.size())
+      throw InputError("SampleBuffer::" + std::string(names[k]) + " holds " +
+                       std::to_string(arrays[k]->size()) + " values and px " +
+                       std::to_string(px.size()) +
+                       "; every array needs one value per sample (SampleBuffer::resize)");
+  }
   Samples s;
   s.positions = Vec3Input::planar(px.data(), py.data(), pz.data(), px.size());
   s.normals = Vec3Input::planar(nx.data(), ny.data(), nz.data(), nx.size());

@@ -23,9 +23,9 @@ struct Span {
   template <typename U, typename A,
             typename = std::enable_if_t<std::is_same_v<std::remove_const_t<T>, U>>>
   Span(std::vector<U, A>& v) : data(v.data()), size(v.size()) {}  // NOLINT: implicit by design
-  template <typename U, typename A,
-            typename = std::enable_if_t<std::is_const_v<T> &&
-                                        std::is_same_v<std::remove_const_t<T>, U>>>
+  template <
+      typename U, typename A,
+      typename = std::enable_if_t<std::is_const_v<T> && std::is_same_v<std::remove_const_t<T>, U>>>
   Span(const std::vector<U, A>& v) : data(v.data()), size(v.size()) {}  // NOLINT
 
   bool empty() const { return data == nullptr; }
@@ -85,6 +85,7 @@ struct SampleBuffer {
 
   std::size_t size() const { return px.size(); }
   void resize(std::size_t n);
+  // Throws InputError when the six arrays' lengths differ.
   Samples view() const;
 };
 
