@@ -39,6 +39,23 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_include.cmake
 set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
   ${CMAKE_CURRENT_BINARY_DIR}/clshade_tests_include.cmake)
 
+# The interop header in both include orders with the C++ bindings at their newest target
+# version: a program of its own, since the bindings' classes differ with that version.
+add_executable(clshade_interop_header_tests interop_header/included_first.cpp
+  interop_header/included_after.cpp)
+target_link_libraries(clshade_interop_header_tests PRIVATE clshade GTest::gtest GTest::gtest_main)
+target_compile_options(clshade_interop_header_tests PRIVATE -Wall -Wextra)
+add_test(NAME interop_header_include_order COMMAND clshade_interop_header_tests)
+# Below OpenCL 1.2 the header stops with its own #error.
+add_test(NAME interop_header_below_opencl_1_2
+  COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER}
+    "-DINCLUDE_DIRS=${PROJECT_SOURCE_DIR}/include;${OpenCL_INCLUDE_DIRS}"
+    -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/interop_header/version_check.cpp
+    -P ${CMAKE_CURRENT_SOURCE_DIR}/interop_header/expect_version_error.cmake)
+set_tests_properties(interop_header_include_order interop_header_below_opencl_1_2 PROPERTIES
+  TIMEOUT 600
+  ENVIRONMENT "CLSHADE_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/clshade;POCL_CACHE_DIR=${CLSHADE_TEST_CACHE_ROOT}/pocl")
+
 # tests/consumer as an outside project: against the installed package, and via add_subdirectory.
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DMODE=install
