@@ -149,6 +149,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/clshadeConfig.cmake ${CMAKE_CURRENT_BI
 
 if(CLSHADE_BUILD_TESTS)
   add_subdirectory(tests)
+  add_subdirectory(examples)
 endif()
 if(CLSHADE_FUZZ)
   add_subdirectory(fuzz)
