@@ -11,6 +11,8 @@ endif()
 
 option(CLSHADE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_BUILD_TOOLS "Build the clshade and clshade-bench tools" ${PROJECT_IS_TOP_LEVEL})
+# The Python extension module (python/); pyproject.toml turns it on for `pip install .`.
+option(CLSHADE_BUILD_PYTHON "Build the Python module clshade._core" OFF)
 
 include(GNUInstallDirs)
 include(cmake/embed.cmake)
@@ -110,4 +112,7 @@ if(CLSHADE_BUILD_TESTS)
 endif()
 if(CLSHADE_FUZZ)
   add_subdirectory(fuzz)
+endif()
+if(CLSHADE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
