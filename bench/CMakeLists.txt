@@ -5,8 +5,10 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 # The bench's own kernels, embedded like the library's (array clshade::embedded::bench_kernels).
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl
   tile_lists.cl)
-# The Dr.Jit peer's script, which the bench writes out for the Python it runs.
-clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp peers/drjit_peer.py)
+# The Dr.Jit peer's and the Python API row's scripts, which the bench writes out for the Python it
+# runs.
+clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp peers/drjit_peer.py
+  peers/python_api.py)
 
 add_executable(clshade-bench
   main.cpp
@@ -24,6 +26,7 @@ add_executable(clshade-bench
   cull_compare.cpp
   list_build.cpp
   opencl_util.cpp
+  python_api.cpp
   peers/host_scene.cpp
   peers/scalar.cpp
   peers/openmp.cpp

@@ -19,6 +19,7 @@
 #include "measure.hpp"
 #include "options.hpp"
 #include "peers/peers.hpp"
+#include "python_api.hpp"
 #include "report.hpp"
 #include "roofline.hpp"
 #include "specialisation.hpp"
@@ -206,6 +207,16 @@ int run(const Options& opt, const std::string& cmdline) {
     progress.add_steps(peers.size() * (1 + static_cast<std::size_t>(rounds)));
     for (auto& m : peers) add(std::move(m), "peer", "");
   }
+  // The Python package against the C++ call it makes (python_api.hpp), unculled and precise.
+  const bool python_rows =
+      !opt.cull_threshold && std::any_of(opt.modes.begin(), opt.modes.end(),
+                                         [](const Mode& m) { return m.name == "precise"; });
+  if (python_rows) {
+    auto rows = make_python_api_measurements(context, w,
+                                             opt.python_api.empty() ? opt.python : opt.python_api);
+    progress.add_steps(rows.size() * (1 + static_cast<std::size_t>(rounds)));
+    for (auto& m : rows) add(std::move(m), "clshade", "precise");
+  }
   for (auto& m : make_roofline_measurements(context)) add(std::move(m), "roofline", "");
 
   for (int round = 0; round < rounds; ++round) {
@@ -314,6 +325,7 @@ int run(const Options& opt, const std::string& cmdline) {
         "gflops_per_s and percent_of_roofline are null for culled rows; the peers are unculled";
   }
   info.targets = evaluate_targets(rows, opt, roof);
+  if (python_rows) info.targets.push_back(python_api_target(rows));
   if (opt.cull_threshold) {
     // The throughput targets are the unculled kernels'; a culled rate would meet them by
     // skipping lights.

@@ -88,7 +88,8 @@ Options parse_options(const std::vector<std::string>& args) {
   const std::vector<std::string> valued = {
       "samples", "lights",      "shininess",     "specular-model", "precision",
       "device",  "repetitions", "warmup",        "cull-threshold", "cull-tile-size",
-      "image",   "table-image", "target-lights", "light-counts",   "python"};
+      "image",   "table-image", "target-lights", "light-counts",   "python",
+      "python-api"};
   std::map<std::string, std::string> values;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
@@ -231,6 +232,10 @@ Options parse_options(const std::vector<std::string>& args) {
     if (values["python"].empty()) throw UsageError("--python needs a path");
     o.python = values["python"];
   }
+  if (values.count("python-api")) {
+    if (values["python-api"].empty()) throw UsageError("--python-api needs a path");
+    o.python_api = values["python-api"];
+  }
   if (values.count("repetitions"))
     o.repetitions = static_cast<int>(parse_integer("repetitions", values["repetitions"], 1, 1000));
   if (values.count("warmup"))
@@ -264,6 +269,9 @@ std::string usage_text() {
         "                         PATH); it must import drjit and numpy, else the Dr.Jit\n"
         "                         rows are skipped: scripts/venv.sh makes such a Python,\n"
         "                         build/venv/bin/python\n"
+        "  --python-api PATH      the Python of the row \"clshade precise Python API\" (default\n"
+        "                         --python); it must import clshade, else the row is skipped:\n"
+        "                         scripts/python-test.sh makes build/venv-python/bin/python\n"
         "  --specialisation       instead: scene-specialised against generic kernels on four\n"
         "                         scene families, with cold build, disk-cache and memory-cache\n"
         "                         times and break-even frames (default 1048576 samples and\n"

@@ -33,6 +33,7 @@ struct Options {
   std::vector<Mode> modes;  // every mode unless --precision narrows it
   std::string device;
   std::string python = "python3";  // --python: the interpreter of the Dr.Jit peer
+  std::string python_api;  // --python-api: the Python API row's interpreter; empty: `python`
   int repetitions = 5;
   int warmup = 1;
   bool json = false;

@@ -5,7 +5,8 @@
 # every package is present. libhalide14-0-dev is the bench's Halide peer (it pulls in
 # llvm-14-dev, whose CMake package Halide's loads); python3-venv is for scripts/venv.sh, which
 # installs the Dr.Jit peer's Python packages (Dr.Jit's LLVM backend needs LLVM 15 or newer and
-# finds PoCL's libllvm15).
+# finds PoCL's libllvm15), and for scripts/python-test.sh, which with python3-dev (the headers
+# the extension module compiles against) builds the Python package.
 set -euo pipefail
 
 packages=(
@@ -15,7 +16,7 @@ packages=(
   libgtest-dev googletest
   python3 python3-matplotlib
   clang libclang-rt-14-dev llvm-14
-  libhalide14-0-dev python3-venv
+  libhalide14-0-dev python3-venv python3-dev
 )
 
 die() { echo "install-deps.sh: $*" >&2; exit 1; }

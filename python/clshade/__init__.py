@@ -48,6 +48,7 @@ __all__ = [
     "devices",
     "read_gbuffer",
     "shade_reference",
+    "write_gbuffer",
     "write_image",
 ]
 
@@ -521,6 +522,35 @@ def read_gbuffer(path):
     naming the file for missing channels or a damaged file.
     """
     return _core.read_gbuffer(_path("path", path))
+
+
+def write_gbuffer(path, gbuffer):
+    """Writes a G-buffer as OpenEXR with the channels ``read_gbuffer`` reads: P.X P.Y P.Z,
+    N.X N.Y N.Z, and ``material`` and ``A`` where the dict has them.
+
+    `gbuffer`: a dict like ``read_gbuffer``'s: ``positions`` and ``normals`` ((N, 3)),
+    ``width`` and ``height`` (N = width * height), optional ``materials`` ((N,) integers) and
+    ``mask`` ((N,) bool or uint8; None or absent for none).
+    """
+    path = _path("path", path)
+    if not isinstance(gbuffer, Mapping):
+        raise TypeError(f"gbuffer: expected a dict, got {type(gbuffer).__name__}")
+    missing = [k for k in ("positions", "normals", "width", "height") if k not in gbuffer]
+    if missing:
+        raise InputError(f"gbuffer: missing keys {missing}")
+    w = _count("width", gbuffer["width"], 1 << 20)
+    h = _count("height", gbuffer["height"], 1 << 20)
+    converted = []
+    p = _vec3(gbuffer["positions"], "positions", converted)
+    if p.shape[0] != w * h:
+        raise InputError(f"positions: expected ({w * h}, 3) for a {w} x {h} G-buffer, "
+                         f"got shape {p.shape}")
+    n = _vec3(gbuffer["normals"], "normals", converted, p.shape[0])
+    m16, m32 = _materials(gbuffer.get("materials"), p.shape[0], converted)
+    if m16 is not None:
+        m32 = m16.astype(np.uint32)
+    mask = _mask(gbuffer.get("mask"), p.shape[0], converted)
+    _core.write_gbuffer(path, p, n, m32, mask, w, h)
 
 
 def demo_gbuffer(width=800, height=600, eye=None):

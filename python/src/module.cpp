@@ -356,6 +356,37 @@ nb::dict read_gbuffer(const std::string& path) {
   return gbuffer_dict(g);
 }
 
+void write_gbuffer(const std::string& path, const Vec3Array& positions, const Vec3Array& normals,
+                   const std::optional<U32Array>& materials, const std::optional<U8Array>& mask,
+                   int width, int height) {
+  const std::size_t n = positions.shape(0);
+  if (width <= 0 || height <= 0 || std::size_t(width) * std::size_t(height) != n ||
+      normals.shape(0) != n || (materials && materials->shape(0) != n) ||
+      (mask && mask->shape(0) != n))
+    throw clshade::InputError("write_gbuffer: arrays of " + std::to_string(n) +
+                              " samples do not make a " + std::to_string(width) + " x " +
+                              std::to_string(height) + " G-buffer");
+  clshade::GBuffer g;
+  g.width = width;
+  g.height = height;
+  clshade::SampleBuffer& s = g.samples;
+  s.resize(n);
+  const float* p = positions.data();
+  const float* nn = normals.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    s.px[i] = p[3 * i];
+    s.py[i] = p[3 * i + 1];
+    s.pz[i] = p[3 * i + 2];
+    s.nx[i] = nn[3 * i];
+    s.ny[i] = nn[3 * i + 1];
+    s.nz[i] = nn[3 * i + 2];
+  }
+  if (materials) s.material.assign(materials->data(), materials->data() + n);
+  if (mask) s.mask.assign(mask->data(), mask->data() + n);
+  nb::gil_scoped_release unlocked;
+  clshade::save_gbuffer_exr(path, g);
+}
+
 nb::dict demo_gbuffer(int width, int height, const clshade::Vec3& eye) {
   if (width <= 0 || height <= 0 || width > 16384 || height > 16384)
     throw clshade::InputError("demo_gbuffer: width and height must be in [1, 16384], got " +
@@ -484,6 +515,9 @@ NB_MODULE(_core, m) {
         "normals"_a.noconvert(), "materials_u16"_a.noconvert().none(),
         "materials_u32"_a.noconvert().none(), "mask"_a.noconvert().none(), "terms"_a);
   m.def("read_gbuffer", &read_gbuffer, "path"_a);
+  m.def("write_gbuffer", &write_gbuffer, "path"_a, "positions"_a.noconvert(),
+        "normals"_a.noconvert(), "materials"_a.noconvert().none(), "mask"_a.noconvert().none(),
+        "width"_a, "height"_a);
   m.def("demo_gbuffer", &demo_gbuffer, "width"_a, "height"_a, "eye"_a);
   m.def("write_image", &write_image, "path"_a, "width"_a, "height"_a, "layers"_a.noconvert());
 }
