@@ -150,6 +150,29 @@ def _mask(value, n, converted):
     return np.ascontiguousarray(a != 0).view(np.uint8)
 
 
+def _check_out(out, arrays):
+    """Checks the caller's output array: the library writes 3 N float32 into it, in place, so
+    it must be exactly that, writable, and apart from every input."""
+    n = arrays[0].shape[0]
+    if not isinstance(out, np.ndarray):
+        raise InputError(f"out: expected a NumPy array, got {type(out).__name__}")
+    if out.shape != (n, 3) or not _in_place(out, (np.float32,)) or not out.flags.writeable:
+        why = [f"shape {out.shape}", f"dtype {out.dtype}"]
+        if not out.dtype.isnative:
+            why.append("non-native byte order")
+        if not out.flags.c_contiguous:
+            why.append("not C-contiguous")
+        if not out.flags.aligned:
+            why.append("not aligned")
+        if not out.flags.writeable:
+            why.append("read-only")
+        raise InputError(f"out: expected a writable C-contiguous ({n}, 3) float32 array, got "
+                         + ", ".join(why))
+    for name, a in zip(("positions", "normals", "materials", "materials", "mask"), arrays):
+        if a is not None and np.may_share_memory(out, a):
+            raise InputError(f"out: overlaps {name}")
+
+
 def _samples(positions, normals, materials, mask):
     converted = []
     p = _vec3(positions, "positions", converted)
@@ -413,7 +436,7 @@ class Context:
               aovs=False, cull_threshold=None, *, half_storage=False, shape="auto",
               specialise=True, nonfinite="reject", origin_mode=None, origin=None,
               cull_tile_size=0, image_width=0, cull_normal_cone=True, memory_budget_bytes=0,
-              vector_width=0):
+              vector_width=0, out=None):
         """Shades every sample on the device.
 
         Arguments:
@@ -455,6 +478,9 @@ class Context:
             in chunks, with identical results. 0: a quarter of the largest allocation.
           vector_width: samples per work-item of the vector shape: 0 (the device's), 2, 4, 8
             or 16.
+          out: None (a new array), or a writable C-contiguous (N, 3) float32 array that
+            receives the colour and is returned (or is the dict's "rgb"): a loop over frames
+            then reuses one array for it. It must not overlap the inputs.
 
         Returns (N, 3) float32 linear RGB, or the dict above with aovs=True. Raises InputError
         for bad arguments (wrong shapes or dtypes, unknown option names, material indices
@@ -469,8 +495,13 @@ class Context:
                            origin, cull_threshold, cull_tile_size, image_width, cull_normal_cone,
                            memory_budget_bytes, vector_width)
         arrays, converted = _samples(positions, normals, materials, mask)
+        if out is not None:
+            _check_out(out, arrays)
         culled = cull_threshold is not None
-        outputs, stats = self._ctx.shade(scene._scene, *arrays, options, aovs, aovs and culled)
+        outputs, stats = self._ctx.shade(scene._scene, *arrays, options, aovs, aovs and culled,
+                                         out)
+        if out is not None:
+            outputs["rgb"] = out
         stats["precision"] = precision
         stats["converted_inputs"] = converted
         stats["binding_seconds"] = time.perf_counter() - t0

@@ -85,7 +85,8 @@ class Context:
               nonfinite: NonFinite = "reject", origin_mode: Optional[OriginMode] = None,
               origin: Optional[Sequence[float]] = None, cull_tile_size: int = 0,
               image_width: int = 0, cull_normal_cone: bool = True,
-              memory_budget_bytes: int = 0, vector_width: int = 0) -> Float32Array: ...
+              memory_budget_bytes: int = 0, vector_width: int = 0,
+              out: Optional[Float32Array] = None) -> Float32Array: ...
     @overload
     def shade(self, scene: Scene, positions: ArrayLike, normals: ArrayLike,
               materials: Optional[ArrayLike] = None, mask: Optional[ArrayLike] = None,
@@ -95,7 +96,8 @@ class Context:
               nonfinite: NonFinite = "reject", origin_mode: Optional[OriginMode] = None,
               origin: Optional[Sequence[float]] = None, cull_tile_size: int = 0,
               image_width: int = 0, cull_normal_cone: bool = True,
-              memory_budget_bytes: int = 0, vector_width: int = 0) -> dict[str, np.ndarray]: ...
+              memory_budget_bytes: int = 0, vector_width: int = 0,
+              out: Optional[Float32Array] = None) -> dict[str, np.ndarray]: ...
     def prepare(self, scene: Scene, precision: Precision = "precise", *,
                 half_storage: bool = False, shape: Shape = "auto",
                 specialise: Specialise = True,

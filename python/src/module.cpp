@@ -93,6 +93,7 @@ using U16Array = nb::ndarray<const std::uint16_t, nb::ndim<1>, nb::c_contig, nb:
 using U32Array = nb::ndarray<const std::uint32_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using U8Array = nb::ndarray<const std::uint8_t, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 using FloatArray = nb::ndarray<const float, nb::c_contig, nb::device::cpu>;
+using Vec3Output = nb::ndarray<float, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 
 // Output memory, allocated before the GIL is released and handed to NumPy afterwards. Aligned
 // to 128 bytes, which PoCL needs to use a host array in place; large arrays are also offered
@@ -195,20 +196,27 @@ nb::dict stats_dict(const clshade::ShadeStats& st) {
 }
 
 // Returns (outputs, stats): outputs maps "rgb" (and with `terms` "ambient", "diffuse",
-// "specular"; with `light_counts` "lights") to new arrays.
+// "specular"; with `light_counts` "lights") to new arrays; "rgb" to None where the caller gave
+// `rgb_out`, which receives the colour instead.
 std::pair<nb::dict, nb::dict> shade(ShadingContext& self, const clshade::Scene& scene,
                                     const Vec3Array& positions, const Vec3Array& normals,
                                     const std::optional<U16Array>& mat16,
                                     const std::optional<U32Array>& mat32,
                                     const std::optional<U8Array>& mask,
                                     const clshade::ShadeOptions& options, bool terms,
-                                    bool light_counts) {
+                                    bool light_counts, const std::optional<Vec3Output>& rgb_out) {
   const clshade::Samples samples = make_samples(positions, normals, mat16, mat32, mask);
   const std::size_t n = samples.size();
   const std::size_t bytes3 = 3 * n * sizeof(float);
-  Buffer rgb = allocate(bytes3), ambient, diffuse, specular, lights;
+  Buffer rgb, ambient, diffuse, specular, lights;
   clshade::Outputs out;
-  out.rgb = clshade::Span<float>(static_cast<float*>(rgb.get()), 3 * n);
+  if (rgb_out) {
+    // Its size is checked by the library (Outputs::rgb holding fewer than 3 N floats).
+    out.rgb = clshade::Span<float>(rgb_out->data(), 3 * rgb_out->shape(0));
+  } else {
+    rgb = allocate(bytes3);
+    out.rgb = clshade::Span<float>(static_cast<float*>(rgb.get()), 3 * n);
+  }
   if (terms) {
     ambient = allocate(bytes3);
     diffuse = allocate(bytes3);
@@ -227,7 +235,7 @@ std::pair<nb::dict, nb::dict> shade(ShadingContext& self, const clshade::Scene& 
     st = self.shader.shade(scene, samples, out, options);
   }
   nb::dict outputs;
-  outputs["rgb"] = to_numpy<float>(std::move(rgb), n, 3);
+  outputs["rgb"] = rgb_out ? nb::none() : to_numpy<float>(std::move(rgb), n, 3);
   if (terms) {
     outputs["ambient"] = to_numpy<float>(std::move(ambient), n, 3);
     outputs["diffuse"] = to_numpy<float>(std::move(diffuse), n, 3);
@@ -508,7 +516,8 @@ NB_MODULE(_core, m) {
       .def_prop_ro("device", [](const ShadingContext& c) { return device_dict(c.context.device()); })
       .def("shade", &shade, "scene"_a, "positions"_a.noconvert(), "normals"_a.noconvert(),
            "materials_u16"_a.noconvert().none(), "materials_u32"_a.noconvert().none(),
-           "mask"_a.noconvert().none(), "options"_a, "terms"_a, "light_counts"_a)
+           "mask"_a.noconvert().none(), "options"_a, "terms"_a, "light_counts"_a,
+           "rgb_out"_a.noconvert().none())
       .def("prepare", &prepare, "scene"_a, "options"_a);
 
   m.def("shade_reference", &reference, "scene"_a, "positions"_a.noconvert(),

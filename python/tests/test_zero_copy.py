@@ -159,3 +159,46 @@ def test_outputs_are_new_arrays_owned_by_python(ctx, scene, samples):
     assert a.flags.c_contiguous and a.flags.writeable
     a[:] = 0  # writable, and independent of b
     assert np.any(b != 0)
+
+
+def test_out_receives_the_colour_without_a_new_array(ctx, scene, samples):
+    p, n, m = samples
+    expected = ctx.shade(scene, p, n, m, specialise="always")
+    buf = np.full((N, 3), np.nan, np.float32)
+    assert ctx.shade(scene, p, n, m, specialise="always", out=buf) is buf
+    np.testing.assert_array_equal(buf, expected)
+    buf[:] = np.nan
+    both = ctx.shade(scene, p, n, m, specialise="always", aovs=True, out=buf)
+    assert both["rgb"] is buf
+    np.testing.assert_array_equal(buf, expected)
+
+
+def read_only(shape):
+    a = np.zeros(shape, np.float32)
+    a.setflags(write=False)
+    return a
+
+
+@pytest.mark.parametrize("make,match", [
+    (lambda: np.zeros((N - 1, 3), np.float32),
+     rf"out: expected a writable C-contiguous \({N}, 3\) float32 array, got shape \({N - 1}, 3\)"),
+    (lambda: np.zeros((N, 3), np.float64), "dtype float64"),
+    (lambda: np.zeros((N, 6), np.float32)[:, :3], "not C-contiguous"),
+    (lambda: read_only((N, 3)), "read-only"),
+    (lambda: [[0.0] * 3] * N, "out: expected a NumPy array, got list"),
+])
+def test_bad_out_arrays(ctx, scene, samples, make, match):
+    """Refused before anything runs: the statistics are still the previous call's."""
+    p, n, m = samples
+    out = make()
+    before = ctx.last_stats
+    with pytest.raises(clshade.InputError, match=match):
+        ctx.shade(scene, p, n, m, out=out)
+    assert ctx.last_stats is before
+
+
+def test_out_must_not_overlap_the_inputs(ctx, scene, samples):
+    p, n, m = samples
+    pc = p.copy()
+    with pytest.raises(clshade.InputError, match="out: overlaps positions"):
+        ctx.shade(scene, pc, n, m, out=pc)
