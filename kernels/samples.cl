@@ -1,6 +1,7 @@
 /* What the shading kernels share: how samples map to work-items, how they are loaded and stored,
  * and the loop over the lights; the model itself is model.cl. Each kernel is its own program
- * (shade.cl, shade_general.cl, validate.cl), so that a program holds only what it launches. The
+ * (shade.cl, shade_general.cl, validate_samples.cl), so that a new feature set compiles one
+ * small program. The
  * host builds them with
  *   -DCLSHADE_LANES=<1|2|4|8|16>  samples per work-item: 1 is the scalar shape (one sample per
  *                                 work-item, for GPUs), more the vector shape (CPU SIMD); a
@@ -12,6 +13,9 @@
  * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM), CLSHADE_AMBIENT,
  * CLSHADE_GROUP_COUNT and CLSHADE_LIGHT_GROUPS(X) = X(group, kind, form, cone, ranged) for each
  * light group, in packing order. */
+#ifndef CLSHADE_SAMPLES_CL
+#define CLSHADE_SAMPLES_CL
+
 #define CLSHADE_PRECISION_REFERENCE 0
 #define CLSHADE_PRECISION_PRECISE 1
 #define CLSHADE_PRECISION_FAST 2
@@ -329,3 +333,4 @@ CLSHADE_INLINE int shade_samples(const clshade_dispatch* args, const frame_t* fr
 #define REJECTED(args, state) \
   (((args).flags & CLSHADE_FLAG_REJECT_NONFINITE) && (state)[CLSHADE_STATE_NONFINITE] > 0u)
 
+#endif /* CLSHADE_SAMPLES_CL */

@@ -211,8 +211,13 @@ bool BackgroundBuilds::start_process(const std::string& key, Job& job, const std
   argv.push_back(nullptr);
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
-  // The write end becomes the helper's fd 3 (dup2 clears close-on-exec on the copy).
+  // The write end becomes the helper's fd 3 (dup2 clears close-on-exec on the copy). Its
+  // standard streams are /dev/null: the helper outlives a one-shot caller, and a pipe it held
+  // open (a shell's `| tail`, a test harness reading the caller's output) would wait for it.
   posix_spawn_file_actions_adddup2(&actions, fds[1], 3);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
   pid_t pid = -1;
   const int err = posix_spawn(&pid, helper.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
