@@ -32,6 +32,7 @@ add_executable(clshade-bench
   peers/openmp.cpp
   peers/naive_kernel.cpp
   peers/drjit_runner.cpp
+  subprocess.cpp
   peers/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp)

@@ -86,10 +86,10 @@ Options parse_options(const std::vector<std::string>& args) {
   Options o;
   o.modes = all_modes();
   const std::vector<std::string> valued = {
-      "samples", "lights",      "shininess",     "specular-model", "precision",
-      "device",  "repetitions", "warmup",        "cull-threshold", "cull-tile-size",
-      "image",   "table-image", "target-lights", "light-counts",   "python",
-      "python-api"};
+      "samples",        "lights",         "shininess",   "specular-model",
+      "precision",      "device",         "repetitions", "warmup",
+      "cull-threshold", "cull-tile-size", "image",       "table-image",
+      "target-lights",  "light-counts",   "python",      "python-api"};
   std::map<std::string, std::string> values;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];

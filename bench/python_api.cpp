@@ -17,6 +17,7 @@
 #include "bench_scripts.hpp"
 #include "clshade/scene.hpp"
 #include "cost_model.hpp"
+#include "subprocess.hpp"
 
 namespace clshade::bench {
 
@@ -84,7 +85,8 @@ class InterleavedMeasurement : public Measurement {
     r_.notes.push_back(
         "Shader::shade on (N, 3) interleaved float32 positions and normals "
         "(Vec3Input::interleaved, stride 12) into a reused output array, specialise always: "
-        "the call " + std::string(kPythonApiRow) + " makes; end-to-end = its wall time");
+        "the call " +
+        std::string(kPythonApiRow) + " makes; end-to-end = its wall time");
   }
 
   void run(bool timed, bool last) override {
@@ -125,41 +127,6 @@ class InterleavedMeasurement : public Measurement {
   std::vector<double> kernel_, total_;
 };
 
-std::string shell_word(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-// The command's stdout and exit status (-1: no normal exit).
-std::pair<std::string, int> run_command(const std::string& command) {
-  FILE* p = popen(command.c_str(), "r");
-  if (!p) throw std::runtime_error(std::string("popen failed: ") + std::strerror(errno));
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  const int status = pclose(p);
-  return {out, status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1};
-}
-
-void write_file(const std::string& path, const void* data, std::size_t bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
-
-std::string read_text(const std::string& path, std::size_t max_chars) {
-  std::ifstream in(path);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return text.size() > max_chars ? "..." + text.substr(text.size() - max_chars) : text;
-}
-
-std::vector<double> doubles(const Json& j, const char* key) {
-  std::vector<double> v;
-  for (const Json& x : j.at(key)) v.push_back(x.get<double>());
-  return v;
-}
-
 class PythonApiMeasurement : public Measurement {
  public:
   PythonApiMeasurement(const Workload& w, std::shared_ptr<Interleaved> in, std::string python)
@@ -175,8 +142,8 @@ class PythonApiMeasurement : public Measurement {
 
   void prepare() override {
     const std::string probe = "import clshade, numpy";
-    if (run_command(shell_word(python_) + " -c " + shell_word(probe) + " >/dev/null 2>&1")
-            .second != 0) {
+    if (run_command(shell_word(python_) + " -c " + shell_word(probe) + " >/dev/null 2>&1").second !=
+        0) {
       skipped_ = "clshade (with numpy) not importable with " + python_ +
                  "; scripts/python-test.sh installs it into build/venv-python: pass "
                  "--python-api build/venv-python/bin/python";
@@ -196,7 +163,8 @@ class PythonApiMeasurement : public Measurement {
     r_.notes.push_back(
         "one Python process per bench round: two untimed calls, then three timed; build = "
         "the first call of the first process (the program from clshade's disk cache, or "
-        "built); compare with " + std::string(kInterleavedRow));
+        "built); compare with " +
+        std::string(kInterleavedRow));
   }
 
   void run(bool timed, bool last) override {
@@ -271,7 +239,7 @@ class PythonApiMeasurement : public Measurement {
     const auto [out, rc] = run_command(command);
     if (rc != 0)
       throw std::runtime_error("python_api.py exited with " + std::to_string(rc) + ": " +
-                               read_text(err_path, 600));
+                               tail_of_file(err_path, 600));
     // The last line is the answer; anything printed before it is not.
     std::string last = out;
     while (!last.empty() && last.back() == '\n') last.pop_back();
@@ -323,8 +291,9 @@ std::vector<std::unique_ptr<Measurement>> make_python_api_measurements(Context& 
 Target python_api_target(const std::vector<Result>& rows) {
   Target t;
   t.name = "python_api_vs_cpp";
-  t.description = "the Python API's ctx.shade end to end <= 1.05x Shader::shade on the same "
-                  "interleaved arrays (median wall times)";
+  t.description =
+      "the Python API's ctx.shade end to end <= 1.05x Shader::shade on the same "
+      "interleaved arrays (median wall times)";
   t.threshold = 1.05;
   t.unit = "x";
   t.comparison = "<=";

@@ -384,9 +384,9 @@ ShadeOptions options_for(const Prepared& p, Precision precision, KernelShape sha
 
 std::string describe(const Prepared& p, const ShadeOptions& o) {
   return std::string(to_string(o.precision)) + " " + to_string(o.shape) +
-         (o.half_storage ? " half" : "") + (o.specialise == Specialise::Never ? " generic" : "") + ", " +
-         std::to_string(p.scene->lights().size()) + " lights, " + std::to_string(p.samples.size()) +
-         " samples, " +
+         (o.half_storage ? " half" : "") + (o.specialise == Specialise::Never ? " generic" : "") +
+         ", " + std::to_string(p.scene->lights().size()) + " lights, " +
+         std::to_string(p.samples.size()) + " samples, " +
          (p.image_width ? "image tiles (width " + std::to_string(p.image_width) + ")"
                         : std::string("Morton tiles")) +
          ", tile size " + std::to_string(p.tile_size) +

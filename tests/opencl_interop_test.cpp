@@ -69,15 +69,16 @@ TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
     EXPECT_FALSE(stats.kernel_seconds.has_value());  // the queue has no profiling: no kernel time
 
     std::vector<float> on_device(3 * n), on_host(3 * n);
-    clEnqueueReadBuffer(user_queue, dout.rgb.mem, CL_TRUE, 0, 3 * n * sizeof(float), on_device.data(),
-                        0, nullptr, nullptr);
+    clEnqueueReadBuffer(user_queue, dout.rgb.mem, CL_TRUE, 0, 3 * n * sizeof(float),
+                        on_device.data(), 0, nullptr, nullptr);
     Outputs out;
     out.rgb = on_host;
     shader.shade(scene, s.view(), out);
     // Same device, same program, same inputs: the same bits.
     for (std::size_t k = 0; k < 3 * n; ++k) ASSERT_EQ(on_device[k], on_host[k]) << "element " << k;
 
-    for (const DeviceBuffer& m : {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
+    for (const DeviceBuffer& m :
+         {ds.px, ds.py, ds.pz, ds.nx, ds.ny, ds.nz, ds.material_u32, dout.rgb})
       clReleaseMemObject(m.mem);
   }
   // Every reference the Context and its programs, kernels and buffers took is given back, and

@@ -18,41 +18,12 @@
 
 #include "bench_scripts.hpp"
 #include "peers.hpp"
+#include "subprocess.hpp"
 
 namespace clshade::bench {
 namespace {
 
 using Json = nlohmann::json;
-
-// One shell word, for popen.
-std::string shell_word(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'')
-      out += "'\\''";
-    else
-      out += c;
-  }
-  return out + "'";
-}
-
-// Runs `command` through the shell; returns its stdout and exit status (-1: no normal exit).
-std::pair<std::string, int> run_command(const std::string& command) {
-  FILE* p = popen(command.c_str(), "r");
-  if (!p) throw std::runtime_error(std::string("popen failed: ") + std::strerror(errno));
-  std::string out;
-  char buf[4096];
-  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
-  const int status = pclose(p);
-  return {out, status != -1 && WIFEXITED(status) ? WEXITSTATUS(status) : -1};
-}
-
-std::string tail_of_file(const std::string& path, std::size_t max_chars) {
-  std::ifstream in(path);
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  while (!text.empty() && (text.back() == '\n' || text.back() == ' ')) text.pop_back();
-  return text.size() > max_chars ? "..." + text.substr(text.size() - max_chars) : text;
-}
 
 Json vec3(const float* v) { return Json::array({v[0], v[1], v[2]}); }
 
@@ -86,19 +57,6 @@ Json scene_json(const HostScene& s, std::size_t count) {
   j["lights"] = lights;
   return j;
 }
-
-void write_file(const std::string& path, const void* data, std::size_t bytes) {
-  std::ofstream out(path, std::ios::binary);
-  out.write(static_cast<const char*>(data), static_cast<std::streamsize>(bytes));
-  if (!out) throw std::runtime_error("cannot write " + path);
-}
-
-std::vector<double> doubles(const Json& j, const char* key) {
-  std::vector<double> v;
-  for (const Json& x : j.at(key)) v.push_back(x.get<double>());
-  return v;
-}
-
 }  // namespace
 
 DrJitPeer::DrJitPeer(std::string python, const HostScene& scene, const PlanarSamples& in)

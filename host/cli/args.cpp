@@ -1,8 +1,8 @@
 #include <algorithm>
-#include <limits>
 #include <cmath>
 #include <cstdlib>
 #include <iomanip>
+#include <limits>
 
 #include "cli.hpp"
 #include "clshade/errors.hpp"

@@ -26,9 +26,9 @@ float through_half(float v) {
 }  // namespace
 
 PlainResult shade_culled(const CulledCall& call, const Samples& samples_in,
-                                   const std::uint8_t* mask, const SampleScan& scan, bool rebase,
-                                   const std::array<double, 3>& origin, const Outputs& out,
-                                   ShadeStats& stats) {
+                         const std::uint8_t* mask, const SampleScan& scan, bool rebase,
+                         const std::array<double, 3>& origin, const Outputs& out,
+                         ShadeStats& stats) {
   const auto tc = std::chrono::steady_clock::now();
   const ShadeOptions& options = call.options;
   Samples samples = samples_in;

@@ -25,9 +25,8 @@ struct CulledCall {
 // Shades `samples` (validated; `mask` replaces their mask when not null) culled, into `out`.
 // Masked-out and non-finite samples are not tiled: they get 0 and a light count of 0. Fills the
 // culling statistics of `stats`.
-PlainResult shade_culled(const CulledCall& call, const Samples& samples,
-                                   const std::uint8_t* mask, const SampleScan& scan, bool rebase,
-                                   const std::array<double, 3>& origin, const Outputs& out,
-                                   ShadeStats& stats);
+PlainResult shade_culled(const CulledCall& call, const Samples& samples, const std::uint8_t* mask,
+                         const SampleScan& scan, bool rebase, const std::array<double, 3>& origin,
+                         const Outputs& out, ShadeStats& stats);
 
 }  // namespace clshade

@@ -187,11 +187,11 @@ Context adopt_opencl(cl_context context, cl_device_id device, cl_command_queue q
   // shade, with CL_INVALID_CONTEXT.
   cl_context queue_context = nullptr;
   cl_device_id queue_device = nullptr;
-  cl_int err = clGetCommandQueueInfo(queue, CL_QUEUE_CONTEXT, sizeof(queue_context),
-                                     &queue_context, nullptr);
+  cl_int err = clGetCommandQueueInfo(queue, CL_QUEUE_CONTEXT, sizeof(queue_context), &queue_context,
+                                     nullptr);
   if (err == CL_SUCCESS)
-    err = clGetCommandQueueInfo(queue, CL_QUEUE_DEVICE, sizeof(queue_device), &queue_device,
-                                nullptr);
+    err =
+        clGetCommandQueueInfo(queue, CL_QUEUE_DEVICE, sizeof(queue_device), &queue_device, nullptr);
   if (err != CL_SUCCESS)
     throw InputError(std::string("adopt_opencl: the queue is not a valid command queue (") +
                      opencl_error_name(err) + ")");

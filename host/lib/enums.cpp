@@ -55,7 +55,8 @@ KernelShape parse_kernel_shape(const std::string& name) {
 Specialise parse_specialise(const std::string& name) {
   for (Specialise s : {Specialise::Never, Specialise::WhenReady, Specialise::Always})
     if (name == to_string(s)) return s;
-  throw InputError("unknown specialisation policy '" + name + "' (use never, when-ready or always)");
+  throw InputError("unknown specialisation policy '" + name +
+                   "' (use never, when-ready or always)");
 }
 
 }  // namespace clshade

@@ -283,8 +283,7 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     for (const KernelArgs& a : dispatches) {
       KernelArgs v = a;
       v.state = pending->state();
-      pending->kernels.push_back(
-          enqueue_kernel(ctx, validate, plan, v, a.dispatch.count / lanes));
+      pending->kernels.push_back(enqueue_kernel(ctx, validate, plan, v, a.dispatch.count / lanes));
     }
     if (tail_state())
       ctx.queue.enqueueCopyBuffer(pending->state, tail_state,

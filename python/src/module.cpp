@@ -263,7 +263,9 @@ nb::dict prepare(ShadingContext& self, const clshade::Scene& scene,
   }
   nb::dict r;
   using Source = clshade::PrepareStats::Source;
-  r["source"] = st.source == Source::Memory ? "memory" : st.source == Source::Disk ? "disk" : "built";
+  r["source"] = st.source == Source::Memory ? "memory"
+                : st.source == Source::Disk ? "disk"
+                                            : "built";
   r["seconds"] = st.seconds;
   r["build_seconds"] = st.build_seconds;
   r["first_launch_seconds"] = st.first_launch_seconds;
@@ -297,10 +299,9 @@ nb::dict reference(const clshade::Scene& scene, const Vec3Array& positions,
                                   std::to_string(samples.material(i)) + " is beyond the scene's " +
                                   std::to_string(materials) + " materials");
     }
-    clshade::shade_reference(scene, samples, static_cast<double*>(rgb.get()),
-                             static_cast<double*>(ambient.get()),
-                             static_cast<double*>(diffuse.get()),
-                             static_cast<double*>(specular.get()));
+    clshade::shade_reference(
+        scene, samples, static_cast<double*>(rgb.get()), static_cast<double*>(ambient.get()),
+        static_cast<double*>(diffuse.get()), static_cast<double*>(specular.get()));
   }
   nb::dict r;
   r["rgb"] = to_numpy<double>(std::move(rgb), n, 3);
@@ -419,9 +420,9 @@ void write_image(const std::string& path, int width, int height,
     const std::size_t want = std::size_t(width) * std::size_t(height) * std::size_t(channels);
     if (array.size() != want)
       throw clshade::InputError("write_image: layer '" + prefix + "' holds " +
-                                std::to_string(array.size()) + " values; " +
-                                std::to_string(width) + " x " + std::to_string(height) + " x " +
-                                std::to_string(channels) + " needs " + std::to_string(want));
+                                std::to_string(array.size()) + " values; " + std::to_string(width) +
+                                " x " + std::to_string(height) + " x " + std::to_string(channels) +
+                                " needs " + std::to_string(want));
     image_layers.push_back(clshade::ImageLayer{prefix, array.data(), channels});
   }
   nb::gil_scoped_release unlocked;
@@ -447,7 +448,9 @@ clshade::OriginMode parse_origin_mode(const std::string& name) {
   throw clshade::InputError("origin_mode: unknown mode '" + name + "' (use none, given or auto)");
 }
 const char* origin_mode_name(clshade::OriginMode m) {
-  return m == clshade::OriginMode::None ? "none" : m == clshade::OriginMode::Given ? "given" : "auto";
+  return m == clshade::OriginMode::None    ? "none"
+         : m == clshade::OriginMode::Given ? "given"
+                                           : "auto";
 }
 
 }  // namespace
@@ -514,7 +517,8 @@ NB_MODULE(_core, m) {
             new (self) ShadingContext(selector);
           },
           "selector"_a)
-      .def_prop_ro("device", [](const ShadingContext& c) { return device_dict(c.context.device()); })
+      .def_prop_ro("device",
+                   [](const ShadingContext& c) { return device_dict(c.context.device()); })
       .def("shade", &shade, "scene"_a, "positions"_a.noconvert(), "normals"_a.noconvert(),
            "materials_u16"_a.noconvert().none(), "materials_u32"_a.noconvert().none(),
            "mask"_a.noconvert().none(), "options"_a, "terms"_a, "light_counts"_a,
