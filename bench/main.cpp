@@ -325,7 +325,8 @@ int run(const Options& opt, const std::string& cmdline) {
         "gflops_per_s and percent_of_roofline are null for culled rows; the peers are unculled";
   }
   info.targets = evaluate_targets(rows, opt, roof);
-  if (python_rows) info.targets.push_back(python_api_target(rows));
+  if (python_rows)
+    for (Target& t : python_api_targets(rows)) info.targets.push_back(std::move(t));
   if (opt.cull_threshold) {
     // The throughput targets are the unculled kernels'; a culled rate would meet them by
     // skipping lights.

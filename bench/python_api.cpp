@@ -195,6 +195,7 @@ class PythonApiMeasurement : public Measurement {
     if (!kernel_.empty()) {
       r.kernel = Summary::of(kernel_);
       r.end_to_end = Summary::of(total_);
+      r.library_seconds = Summary::of(inner_).median;
       char buf[200];
       std::snprintf(buf, sizeof buf,
                     "inside the call, Shader::shade took %.2f ms (median ShadeStats::"
@@ -288,7 +289,9 @@ std::vector<std::unique_ptr<Measurement>> make_python_api_measurements(Context& 
   return out;
 }
 
-Target python_api_target(const std::vector<Result>& rows) {
+std::vector<Target> python_api_targets(const std::vector<Result>& rows) {
+  const Result* py = find_measured(rows, kPythonApiRow);
+  const Result* cpp = find_measured(rows, kInterleavedRow);
   Target t;
   t.name = "python_api_vs_cpp";
   t.description =
@@ -297,13 +300,25 @@ Target python_api_target(const std::vector<Result>& rows) {
   t.threshold = 1.05;
   t.unit = "x";
   t.comparison = "<=";
-  const Result* py = find_measured(rows, kPythonApiRow);
-  const Result* cpp = find_measured(rows, kInterleavedRow);
   if (py && cpp) {
     t.value = py->end_to_end->median / cpp->end_to_end->median;
     t.met = *t.value <= t.threshold;
   }
-  return t;
+  // The same question asked inside each Python call, which no other process's timing noise
+  // reaches: the call's wall time against the Shader::shade it made.
+  Target b;
+  b.name = "python_binding_overhead";
+  b.description =
+      "the Python API's ctx.shade end to end <= 1.05x the Shader::shade call inside it "
+      "(median wall time over median ShadeStats::total_seconds, the same calls)";
+  b.threshold = 1.05;
+  b.unit = "x";
+  b.comparison = "<=";
+  if (py && py->library_seconds && *py->library_seconds > 0) {
+    b.value = py->end_to_end->median / *py->library_seconds;
+    b.met = *b.value <= b.threshold;
+  }
+  return {t, b};
 }
 
 }  // namespace clshade::bench

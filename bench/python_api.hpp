@@ -21,8 +21,9 @@ std::vector<std::unique_ptr<Measurement>> make_python_api_measurements(Context& 
                                                                        const Workload& w,
                                                                        const std::string& python);
 
-// The Python row's median end-to-end time over the C++ row's, at most 1.05; not measured where
-// either row is missing or failed.
-Target python_api_target(const std::vector<Result>& rows);
+// python_api_vs_cpp: the Python row's median end-to-end time over the C++ row's, at most 1.05;
+// python_binding_overhead: the Python row's median end-to-end time over the median time of the
+// Shader::shade calls inside it, at most 1.05. Not measured where a row is missing or failed.
+std::vector<Target> python_api_targets(const std::vector<Result>& rows);
 
 }  // namespace clshade::bench

@@ -113,6 +113,9 @@ struct Result {
 
   // Not reported: a hash of the outputs, to tell whether two modes computed the same bits.
   std::uint64_t output_hash = 0;
+  // Not reported: the median time the library itself took inside the row's calls
+  // (ShadeStats::total_seconds), where the row times a wrapper around it (the Python API).
+  std::optional<double> library_seconds;
 };
 
 struct Target {

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <random>
@@ -330,6 +331,50 @@ TEST_F(ShaderRejects, NonFinitePositionsAndNormalsWithCountAndFirstIndex) {
                   "2 samples have non-finite positions or normals; the first is sample 5");
 }
 
+// Interleaved inputs are scanned in place, by layout: packed xyz (a flat pass over the words),
+// a wider stride with a mask, and an unaligned stride (sample by sample). Each must find the
+// same non-finite samples as the planar scan, and leave masked ones alone.
+TEST_F(ShaderRejects, NonFiniteInterleavedSamplesInEveryLayout) {
+  const std::size_t n = samples_.size();
+  const float inf = std::numeric_limits<float>::infinity();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t stride : {12u, 16u, 13u}) {
+    SCOPED_TRACE("stride " + std::to_string(stride));
+    // One spare byte in front, so that stride 13 starts unaligned too.
+    std::vector<unsigned char> pos(1 + stride * n), nrm(1 + stride * n);
+    const std::size_t base = stride % 4 ? 1 : 0;
+    auto put = [&](std::vector<unsigned char>& a, std::size_t i, const float xyz[3]) {
+      std::memcpy(a.data() + base + i * stride, xyz, 12);
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      const float p[3] = {samples_.px[i], samples_.py[i], samples_.pz[i]};
+      const float q[3] = {samples_.nx[i], samples_.ny[i], samples_.nz[i]};
+      put(pos, i, p);
+      put(nrm, i, q);
+    }
+    const float bad_position[3] = {0.5f, inf, 0.5f}, bad_normal[3] = {0, 0, nan};
+    put(pos, 9, bad_position);
+    put(nrm, 33, bad_normal);
+    Samples view = samples_.view();
+    view.positions =
+        Vec3Input::interleaved(reinterpret_cast<const float*>(pos.data() + base), n, stride);
+    view.normals =
+        Vec3Input::interleaved(reinterpret_cast<const float*>(nrm.data() + base), n, stride);
+    expect_rejected(view, "2 samples have non-finite positions or normals; the first is sample 9");
+    // Masked out, the same samples are background and the call shades.
+    std::vector<std::uint8_t> mask(n, 1);
+    mask[9] = mask[33] = 0;
+    view.mask = mask.data();
+    view.mask_count = n;
+    Shader shader(context());
+    EXPECT_NO_THROW(shader.shade(*scene_, view, out_));
+    EXPECT_EQ(rgb_[3 * 9], 0.0f);
+    EXPECT_TRUE(std::isfinite(rgb_[3 * 10]));
+    rgb_.assign(3 * n, -7.0f);
+    out_.rgb = rgb_;
+  }
+}
+
 TEST_F(ShaderRejects, MissingOutputArray) {
   out_.rgb = {};
   Shader shader(context());
@@ -392,6 +437,35 @@ TEST(Shader, ChunkedStreamingGivesTheSameBitsAsOneDispatch) {
         ASSERT_EQ(one[k], chunked[k])
             << "element " << k << (interleaved ? " interleaved" : " planar");
     }
+  }
+}
+
+// The staging arrays of interleaved inputs are the Context's, kept between calls: a later call
+// with other arrays, more samples or fewer must see its own inputs, not what an earlier call
+// left there. Each result is compared bit for bit with the same samples given as planar arrays
+// (read in place), which shares no staging with the interleaved path.
+TEST(Shader, InterleavedCallsInSequenceEachShadeTheirOwnInputs) {
+  std::mt19937 rng(31);
+  Scene scene = test::random_scene(rng, {1, 3, 2});
+  Shader shader(context());
+  for (std::size_t n : {5000u, 70u, 3001u, 5000u}) {
+    SampleBuffer samples = test::random_samples(rng, n, 0);
+    std::vector<float> pos, nrm;
+    for (std::size_t i = 0; i < n; ++i) {
+      pos.insert(pos.end(), {samples.px[i], samples.py[i], samples.pz[i]});
+      nrm.insert(nrm.end(), {samples.nx[i], samples.ny[i], samples.nz[i]});
+    }
+    Samples view;
+    view.positions = Vec3Input::interleaved(pos, 3);
+    view.normals = Vec3Input::interleaved(nrm, 3);
+    std::vector<float> planar(3 * n), interleaved(3 * n);
+    Outputs out;
+    out.rgb = planar;
+    shader.shade(scene, samples.view(), out);
+    out.rgb = interleaved;
+    shader.shade(scene, view, out);
+    for (std::size_t k = 0; k < 3 * n; ++k)
+      ASSERT_EQ(planar[k], interleaved[k]) << n << " samples, element " << k;
   }
 }
 

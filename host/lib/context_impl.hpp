@@ -19,6 +19,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
@@ -57,6 +58,9 @@ struct Context::Impl {
   // Device buffers kept between shade() calls, by slot: a fresh buffer's pages are faulted in
   // by the kernel that first writes them, which on CPU devices cost as much as the shading.
   std::map<int, cl::Buffer> scratch;
+  // Host staging arrays of a one-chunk call's float inputs (interleaved or rebased), kept
+  // between calls for the same reason (stage.cpp).
+  std::vector<float> staging_planes[6];
   // Programs being built in the background (background.hpp); last, so that it goes first.
   std::unique_ptr<BackgroundBuilds> builds;
 };

@@ -3,6 +3,7 @@
 #include <CL/cl_half.h>
 
 #include <algorithm>
+#include <cstdint>
 
 #include "clshade/errors.hpp"
 #include "parallel.hpp"
@@ -15,6 +16,66 @@ cl_half to_half(float v) {
   // Saturate instead of overflowing to infinity (docs/NUMERICS.md).
   v = std::min(std::max(v, -65504.0f), 65504.0f);
   return cl_half_from_float(v, CL_HALF_RTE);
+}
+
+// Samples [first, first + m) of v as three planes, an index i past `last` repeating sample
+// first + last (a padded chunk): floats into f, or halves into h when f is null, rebased on `o` in
+// double when asked. One loop per input layout, so that the usual interleaved copy (xyz
+// floats `stride` apart) compiles to plain strided loads instead of a call per sample.
+template <typename Load>
+void copy_planes_with(Load load, std::size_t first, std::size_t m, std::size_t last, bool rebase,
+                      const std::array<double, 3>& o, float* const f[3], cl_half* const h[3]) {
+  parallel_for(m, [&](std::size_t i0, std::size_t i1) {
+    float xyz[3];
+    if (f[0] && !rebase && i1 - 1 <= last) {
+      for (std::size_t i = i0; i < i1; ++i) {
+        load(first + i, xyz);
+        f[0][i] = xyz[0];
+        f[1][i] = xyz[1];
+        f[2][i] = xyz[2];
+      }
+      return;
+    }
+    for (std::size_t i = i0; i < i1; ++i) {
+      load(first + std::min(i, last), xyz);
+      for (int j = 0; j < 3; ++j) {
+        const float value =
+            rebase ? static_cast<float>(static_cast<double>(xyz[j]) - o[j]) : xyz[j];
+        if (f[0])
+          f[j][i] = value;
+        else
+          h[j][i] = to_half(value);
+      }
+    }
+  });
+}
+
+void copy_planes(const Vec3Input& v, std::size_t first, std::size_t m, std::size_t last,
+                 bool rebase, const std::array<double, 3>& o, float* const f[3],
+                 cl_half* const h[3]) {
+  if (v.is_planar()) {
+    const float *x = v.x, *y = v.y, *z = v.z;
+    return copy_planes_with(
+        [=](std::size_t i, float* p) {
+          p[0] = x[i];
+          p[1] = y[i];
+          p[2] = z[i];
+        },
+        first, m, last, rebase, o, f, h);
+  }
+  const auto address = reinterpret_cast<std::uintptr_t>(v.interleaved_data);
+  if (v.stride_bytes % sizeof(float) == 0 && address % alignof(float) == 0) {
+    const float* d = v.interleaved_data;
+    const std::size_t step = v.stride_bytes / sizeof(float);
+    return copy_planes_with(
+        [=](std::size_t i, float* p) {
+          p[0] = d[i * step];
+          p[1] = d[i * step + 1];
+          p[2] = d[i * step + 2];
+        },
+        first, m, last, rebase, o, f, h);
+  }
+  copy_planes_with([&](std::size_t i, float* p) { v.get(i, p); }, first, m, last, rebase, o, f, h);
 }
 
 }  // namespace
@@ -59,9 +120,32 @@ Stager::Stager(Context::Impl& ctx, const Plan& plan, const StageInputs& in, cons
     specs_.push_back(Spec{first, std::min(chunk, whole - first), false});
   if (whole < n_) specs_.push_back(Spec{whole, n_ - whole, true});
   staged_.resize(specs_.size());
+  reuse_planes_ = std::count_if(specs_.begin(), specs_.end(),
+                                [](const Spec& spec) { return !spec.padded; }) == 1;
 }
 
-Stager::~Stager() = default;
+Stager::~Stager() {
+  // Left by an exception between stage() and finish(): commands that read the staging arrays
+  // (or the Context's, which the next call rewrites) may still be queued.
+  if (staged_.empty()) return;
+  try {
+    ctx_.queue.finish();
+  } catch (...) {  // NOLINT(bugprone-empty-catch): the exception in flight says what failed
+  }
+}
+
+float* Stager::plane(std::size_t c, int p, std::size_t m) {
+  // The usual call has one chunk: its planes are the Context's, kept between calls, since
+  // fresh ones cost a page fault and a clear per 4 KiB on every call.
+  if (reuse_planes_ && !specs_[c].padded) {
+    std::vector<float>& v = ctx_.staging_planes[p];
+    if (v.size() < m) v.resize(m);
+    return v.data();
+  }
+  std::vector<float>& v = staged_[c]->planes[p];
+  v.resize(m);
+  return v.data();
+}
 
 std::size_t Stager::chunk_device_size(std::size_t c) const {
   return specs_[c].padded ? plan_.config.lanes : specs_[c].count;
@@ -103,27 +187,18 @@ void Stager::stage(std::size_t c, KernelArgs& args) {
       const bool rebase = a == 0 && in_.rebase;
       const bool copy = spec.padded || !v.is_planar() || half_ || rebase || !direct_in_;
       if (copy) {
+        if (half_)
+          for (int j = 0; j < 3; ++j) k.half_planes[3 * a + j].resize(m);
+        const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
+        float* f[3] = {nullptr, nullptr, nullptr};
+        cl_half* h[3] = {nullptr, nullptr, nullptr};
         for (int j = 0; j < 3; ++j) {
           if (half_)
-            k.half_planes[3 * a + j].resize(m);
+            h[j] = k.half_planes[3 * a + j].data();
           else
-            k.planes[3 * a + j].resize(m);
+            f[j] = plane(c, 3 * a + j, m);
         }
-        const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
-        parallel_for(m, [&](std::size_t i0, std::size_t i1) {
-          for (std::size_t i = i0; i < i1; ++i) {
-            float xyz[3];
-            v.get(first + std::min(i, last), xyz);
-            for (int j = 0; j < 3; ++j) {
-              const float value =
-                  rebase ? static_cast<float>(static_cast<double>(xyz[j]) - o[j]) : xyz[j];
-              if (half_)
-                k.half_planes[3 * a + j][i] = to_half(value);
-              else
-                k.planes[3 * a + j][i] = value;
-            }
-          }
-        });
+        copy_planes(v, first, m, last, rebase, o, f, h);
       }
       const float* src[3] = {v.x, v.y, v.z};
       for (int j = 0; j < 3; ++j) {
@@ -133,7 +208,7 @@ void Stager::stage(std::size_t c, KernelArgs& args) {
         else if (!copy)
           k.in[p] = read_only(src[j] + first, m * 4, true);
         else
-          k.in[p] = staged_input(p, k.planes[p].data(), m * 4);
+          k.in[p] = staged_input(p, plane(c, p, m), m * 4);
       }
     }
     const std::uint8_t* mask = in_.mask ? in_.mask : s.mask;

@@ -71,8 +71,10 @@ class Stager {
   std::size_t n_ = 0;
   std::vector<Spec> specs_;
   bool half_ = false, dbl_ = false, direct_in_ = false, direct_out_ = false;
+  bool reuse_planes_ = false;  // the one whole chunk stages into Context::Impl::staging_planes
   std::vector<std::unique_ptr<Chunk>> staged_;
   cl::Buffer scratch(int slot, std::size_t bytes, cl_mem_flags flags);
+  float* plane(std::size_t c, int p, std::size_t m);  // chunk c's float staging array p
 };
 
 }  // namespace clshade

@@ -82,18 +82,57 @@ bool planar_block_has_nonfinite(const Samples& s, std::size_t b, std::size_t e) 
   return acc != 0;
 }
 
+// The same for one input in any layout: interleaved xyz floats `stride` apart are read in place
+// (a flat pass over the words when they are packed, stride 12, and nothing is masked); an input
+// whose floats are not 4-byte aligned is reported as flagged, to be looked at sample by sample.
+bool vec3_block_has_nonfinite(const Vec3Input& v, const std::uint8_t* mask, std::size_t b,
+                              std::size_t e) {
+  const std::uint32_t m = 0x7f800000u;
+  const auto address = reinterpret_cast<std::uintptr_t>(v.interleaved_data);
+  if (v.stride_bytes % 4 != 0 || address % 4 != 0) return true;
+  const auto* __restrict w = reinterpret_cast<const std::uint32_t*>(v.interleaved_data);
+  const std::size_t step = v.stride_bytes / 4;
+  std::uint32_t acc = 0;
+  if (step == 3 && !mask) {
+    for (std::size_t i = 3 * b; i < 3 * e; ++i) acc |= (w[i] & m) == m;
+  } else {
+    for (std::size_t i = b; i < e; ++i) {
+      const std::uint32_t* p = w + i * step;
+      acc |= (((p[0] & m) == m) | ((p[1] & m) == m) | ((p[2] & m) == m)) & (!mask || mask[i] != 0);
+    }
+  }
+  return acc != 0;
+}
+
+bool block_has_nonfinite(const Samples& s, std::size_t b, std::size_t e) {
+  if (s.positions.is_planar() && s.normals.is_planar()) return planar_block_has_nonfinite(s, b, e);
+  // Mixed layouts: the planar one through the same strided loop, one array at a time.
+  auto one = [&](const Vec3Input& v) {
+    if (!v.is_planar()) return vec3_block_has_nonfinite(v, s.mask, b, e);
+    std::uint8_t bad[kBlock] = {};
+    bool any = false;
+    for (std::size_t c = b; c < e; c += kBlock) {
+      const std::size_t ce = std::min(e, c + kBlock);
+      std::fill(bad, bad + (ce - c), std::uint8_t{0});
+      planar_bad(v, c, ce, bad);
+      for (std::size_t i = c; i < ce; ++i) any |= bad[i - c] && (!s.mask || s.mask[i] != 0);
+    }
+    return any;
+  };
+  return one(s.positions) || one(s.normals);
+}
+
 SliceScan scan_slice(const Samples& s, std::size_t b0, std::size_t b1, std::size_t materials,
                      bool want_box) {
   SliceScan r;
-  const bool planar = s.positions.is_planar() && s.normals.is_planar();
-  // Planar, finite, and nothing else to learn: the usual call is one pass at memory speed.
-  if (planar && !s.has_materials() && !want_box && !planar_block_has_nonfinite(s, b0, b1)) return r;
+  // Finite, and nothing else to learn: the usual call is one pass at memory speed.
+  if (!s.has_materials() && !want_box && !block_has_nonfinite(s, b0, b1)) return r;
   std::uint8_t bad[kBlock];
   for (std::size_t b = b0; b < b1; b += kBlock) {
     const std::size_t e = std::min(b1, b + kBlock);
     // The common case, every sample finite, costs one vectorised pass; a block with a
-    // non-finite sample (or interleaved input) is looked at sample by sample.
-    const bool flagged = !planar || planar_block_has_nonfinite(s, b, e);
+    // non-finite sample (or unaligned interleaved input) is looked at sample by sample.
+    const bool flagged = block_has_nonfinite(s, b, e);
     if (flagged) {
       std::fill(bad, bad + (e - b), std::uint8_t{0});
       any_bad(s.positions, b, e, bad);

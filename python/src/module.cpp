@@ -14,14 +14,17 @@
 #include <nanobind/stl/vector.h>
 #include <sys/mman.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <optional>
 #include <string>
 #include <tuple>
+#include <unordered_map>
 #include <utility>
 #include <vector>
 
@@ -99,28 +102,99 @@ using Vec3Output = nb::ndarray<float, nb::shape<-1, 3>, nb::c_contig, nb::device
 // to 128 bytes, which PoCL needs to use a host array in place; large arrays are also offered
 // transparent huge pages (as NumPy does for its own), so that the first writes fault in 2 MiB
 // at a time instead of 4 KiB.
+//
+// Large buffers are recycled: a loop of frames drops each frame's arrays and asks for the same
+// sizes again, and memory that NumPy has released keeps its pages, whereas fresh memory costs
+// a page fault and a clear per page on every call (about a fifth of the kernel time of a
+// 4M-sample frame on a CPU device). The pool keeps at most kPoolBuffers released buffers and
+// kPoolBytes in all, the most recently released first; its contents are never read (every
+// output element is written by the call that takes a buffer).
+class BufferPool {
+ public:
+  void* take(std::size_t bytes, std::size_t align) {
+    const std::size_t rounded = std::max<std::size_t>((bytes + align - 1) / align * align, align);
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (auto it = free_.begin(); it != free_.end(); ++it) {
+        if (it->bytes != rounded) continue;
+        void* p = it->p;
+        pooled_bytes_ -= it->bytes;
+        free_.erase(it);
+        live_[p] = rounded;
+        return p;
+      }
+    }
+    void* p = std::aligned_alloc(align, rounded);
+    if (!p) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    if (align >= kHuge) madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure is harmless
+#endif
+    std::lock_guard<std::mutex> lock(mutex_);
+    live_[p] = rounded;
+    return p;
+  }
+
+  void give(void* p) noexcept {
+    if (!p) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    const auto it = live_.find(p);
+    const std::size_t bytes = it == live_.end() ? 0 : it->second;
+    if (it != live_.end()) live_.erase(it);
+    if (bytes < kPoolMinBytes || bytes > kPoolBytes) {
+      std::free(p);
+      return;
+    }
+    try {
+      free_.insert(free_.begin(), Entry{p, bytes});
+    } catch (...) {
+      std::free(p);
+      return;
+    }
+    pooled_bytes_ += bytes;
+    while (free_.size() > kPoolBuffers || pooled_bytes_ > kPoolBytes) {
+      pooled_bytes_ -= free_.back().bytes;
+      std::free(free_.back().p);
+      free_.pop_back();
+    }
+  }
+
+  static constexpr std::size_t kHuge = std::size_t(2) << 20;
+
+ private:
+  static constexpr std::size_t kPoolMinBytes = std::size_t(1) << 20;
+  static constexpr std::size_t kPoolBuffers = 8;
+  static constexpr std::size_t kPoolBytes = std::size_t(1) << 30;
+  struct Entry {
+    void* p;
+    std::size_t bytes;
+  };
+  std::mutex mutex_;
+  std::vector<Entry> free_;
+  std::unordered_map<void*, std::size_t> live_;
+  std::size_t pooled_bytes_ = 0;
+};
+
+// Never destroyed: arrays may outlive the module's teardown at interpreter exit.
+BufferPool& pool() {
+  static BufferPool* p = new BufferPool;
+  return *p;
+}
+
 struct FreeBuffer {
-  void operator()(void* p) const noexcept { std::free(p); }
+  void operator()(void* p) const noexcept { pool().give(p); }
 };
 using Buffer = std::unique_ptr<void, FreeBuffer>;
 
 Buffer allocate(std::size_t bytes) {
-  constexpr std::size_t kHuge = std::size_t(2) << 20;
-  const std::size_t align = bytes >= 2 * kHuge ? kHuge : 128;
-  const std::size_t rounded = std::max<std::size_t>((bytes + align - 1) / align * align, align);
-  void* p = std::aligned_alloc(align, rounded);
-  if (!p) throw std::bad_alloc();
-#ifdef MADV_HUGEPAGE
-  if (align == kHuge) madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure is harmless
-#endif
-  return Buffer(p);
+  const std::size_t align = bytes >= 2 * BufferPool::kHuge ? BufferPool::kHuge : 128;
+  return Buffer(pool().take(bytes, align));
 }
 
 // A NumPy array of shape (rows, cols), or (rows,) for cols == 0, that owns `buffer`.
 template <typename T>
 nb::object to_numpy(Buffer buffer, std::size_t rows, std::size_t cols) {
   void* p = buffer.release();
-  nb::capsule owner(p, [](void* q) noexcept { std::free(q); });
+  nb::capsule owner(p, [](void* q) noexcept { pool().give(q); });
   const std::size_t shape[2] = {rows, cols};
   return nb::ndarray<nb::numpy, T>(p, cols ? 2 : 1, shape, owner).cast();
 }

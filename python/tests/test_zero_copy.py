@@ -202,3 +202,26 @@ def test_out_must_not_overlap_the_inputs(ctx, scene, samples):
     pc = p.copy()
     with pytest.raises(clshade.InputError, match="out: overlaps positions"):
         ctx.shade(scene, pc, n, m, out=pc)
+
+
+def test_recycled_output_memory_never_shows_an_earlier_result(ctx, scene):
+    # Large outputs (1 MiB and up) are recycled once NumPy releases them: the next call of the
+    # same size gets that memory back, still holding the earlier colours. Every element must be
+    # written again, background samples (mask 0) included, which must read exactly 0.
+    n = 200_000  # 2.4 MB of rgb: recycled
+    p1, n1, _ = random_samples(11, n)
+    p2, n2, _ = random_samples(12, n)
+    mask = np.ones(n, np.bool_)
+    mask[::7] = False
+    first = ctx.shade(scene, p1, n1)
+    assert np.all(first[::7] != 0), "the earlier result must be non-zero where the mask is 0"
+    expected = ctx.shade(scene, p2, n2, mask=mask, out=np.empty((n, 3), np.float32))
+    address = first.__array_interface__["data"][0]
+    del first
+    second = ctx.shade(scene, p2, n2, mask=mask)
+    assert second.__array_interface__["data"][0] == address, "the memory was not recycled"
+    assert np.all(second[::7] == 0)
+    np.testing.assert_array_equal(second, expected)
+    # Arrays still referenced are never handed out again.
+    third = ctx.shade(scene, p1, n1)
+    assert third.__array_interface__["data"][0] != second.__array_interface__["data"][0]
