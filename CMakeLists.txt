@@ -55,11 +55,13 @@ add_library(clshade
   host/lib/errors.cpp
   host/lib/scene.cpp
   host/lib/scene_json.cpp
+  host/lib/json_text.cpp
   host/lib/samples.cpp
   host/lib/device.cpp
   host/lib/program_cache.cpp
   host/lib/disk_cache.cpp
   host/lib/cull.cpp
+  host/lib/tile_order.cpp
   host/lib/light_model.cpp
   host/lib/plan.cpp
   host/lib/pack.cpp
