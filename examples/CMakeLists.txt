@@ -1,6 +1,12 @@
 # The examples that docs/API.md and the README quote (tests/docs_test.cpp checks that the quotes
-# are these files), built and run as tests from a directory of their own.
-set(CLSHADE_EXAMPLES quickstart host_shading device_interop threads image_output)
+# are these files): every .cpp here, built and run as a test from a directory of its own, so that
+# no quoted example can go unbuilt.
+file(GLOB example_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(CLSHADE_EXAMPLES)
+foreach(source IN LISTS example_sources)
+  get_filename_component(name ${source} NAME_WE)
+  list(APPEND CLSHADE_EXAMPLES ${name})
+endforeach()
 set(run_dir ${CMAKE_CURRENT_BINARY_DIR}/run)
 file(MAKE_DIRECTORY ${run_dir})
 foreach(name IN LISTS CLSHADE_EXAMPLES)

@@ -43,7 +43,8 @@ set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES
 add_executable(clshade_interop_header_tests interop_header/included_first.cpp
   interop_header/included_after.cpp)
 target_link_libraries(clshade_interop_header_tests PRIVATE clshade GTest::gtest GTest::gtest_main)
-target_compile_options(clshade_interop_header_tests PRIVATE -Wall -Wextra)
+# -Werror: a redefinition of the bindings' version macros is only a warning, and must fail.
+target_compile_options(clshade_interop_header_tests PRIVATE -Wall -Wextra -Werror)
 add_test(NAME interop_header_include_order COMMAND clshade_interop_header_tests)
 # Below OpenCL 1.2 the header stops with its own #error.
 add_test(NAME interop_header_below_opencl_1_2

@@ -264,6 +264,33 @@ TEST(MisuseLifetime, ShaderWhoseContextWasMovedFromOrDestroyedStillShades) {
   EXPECT_TRUE(after_destruction.context().valid());
 }
 
+// A Shader moves as its Context does: the moved-from one holds an empty Context, and each of
+// its entry points must throw Error saying so rather than reach for the OpenCL objects.
+TEST(MisuseLifetime, AMovedFromShaderThrowsErrorAtEveryEntryPoint) {
+  const Scene scene = small_scene(7);
+  std::mt19937 rng(8);
+  const SampleBuffer s = test::random_samples(rng, 257, 2);
+  Shader shader(test::context());
+  const Shader moved_to(std::move(shader));
+  OutputBuffer out;
+  out.resize(s.size());
+  // NOLINTBEGIN(bugprone-use-after-move): the point of the test
+  EXPECT_HAS(message_of<Error>([&] { shader.shade(scene, s.view(), out.view()); }), "moved from");
+  EXPECT_HAS(message_of<Error>([&] { shader.prepare(scene); }), "moved from");
+  EXPECT_HAS(message_of<Error>([&] { shader.kernel_options(scene); }), "moved from");
+  const cl_context cl = opencl_context(test::context());
+  DeviceSampleBuffers in(cl, s);
+  Mem rgb(cl, 3 * s.size() * sizeof(float));
+  DeviceOutputs dout;
+  dout.rgb = rgb.get();
+  EXPECT_HAS(message_of<Error>([&] { enqueue_shade(shader, scene, in.view(s.size()), dout); }),
+             "moved from");
+  EXPECT_HAS(message_of<Error>([&] { shade_device(shader, scene, in.view(s.size()), dout); }),
+             "moved from");
+  // NOLINTEND(bugprone-use-after-move)
+  EXPECT_EQ(shade_on_host(moved_to, scene, s), shade_on_host(Shader(test::context()), scene, s));
+}
+
 // A shade in flight holds the Context too: its queue and programs must outlive the Shader and
 // the caller's Context until wait().
 TEST(MisuseLifetime, PendingShadeOutlivesItsShaderAndContext) {
@@ -390,6 +417,24 @@ TEST_F(MisuseDevice, NullBuffersAreRejectedByName) {
   expect_rejected(missing, out, "shade_device: the py buffer is null");
   expect_rejected(in.view(kCount), DeviceOutputs{}, "the rgb output buffer is null");
   expect_untouched(rgb.read<float>(queue_, 3 * kCount), "rgb");
+}
+
+// A call of 0 samples used to return before any check: a buffer of another context or a
+// host-only option passed, to fail only at the first real frame. Null buffers stay allowed,
+// since 0 samples need none.
+TEST_F(MisuseDevice, ZeroSamplesAreCheckedLikeAnyOtherCall) {
+  UserOpenCL other;
+  DeviceSampleBuffers in(cl_, samples_);
+  Mem foreign_rgb(other.context, std::vector<float>(3 * kCount, kSentinel));
+  DeviceOutputs out;
+  out.rgb = foreign_rgb.get();
+  expect_rejected(in.view(0), out, "rgb belongs to another OpenCL context than the shader's");
+  ShadeOptions half;
+  half.half_storage = true;
+  expect_rejected(DeviceSamples{}, DeviceOutputs{}, "half storage takes host arrays", half);
+  const Shader shader(test::context());
+  EXPECT_EQ(shade_device(shader, *scene_, DeviceSamples{}, DeviceOutputs{}).samples, 0u);
+  expect_untouched(foreign_rgb.read<float>(other.queue, 3 * kCount), "rgb");
 }
 
 // Options that need the samples on the host would otherwise be ignored silently.
@@ -723,6 +768,38 @@ TEST(MisuseAdopt, KernelTimeIsAbsentWithoutProfilingAndPresentWithIt) {
 
 // --- prepare() -------------------------------------------------------------------------------
 
+// Without prepare(), the first shade of a new program pays for its build and first launch, and
+// build_seconds must say so on both paths (a build nonce makes each a real compile).
+TEST(MisusePrepare, AColdShadeCountsItsCompileInBuildSeconds) {
+  const Context context;
+  const Shader shader(context);
+  const Scene scene = small_scene(33);
+  std::mt19937 rng(34);
+  const SampleBuffer s = test::random_samples(rng, 501, 2);
+  ShadeOptions options;
+  options.specialise = Specialise::Always;  // the scene's own program, built by this call
+  options.build_nonce = std::random_device{}() | 1u;
+  OutputBuffer out;
+  out.resize(s.size());
+  const ProgramCacheCounters before = program_cache_counters();
+  const ShadeStats host = shader.shade(scene, s.view(), out.view(), options);
+  ASSERT_GT(program_cache_counters().builds, before.builds) << "the shade must have compiled";
+  EXPECT_GT(host.build_seconds, 0.0);
+  EXPECT_LE(host.build_seconds, host.total_seconds);
+
+  options.build_nonce += 2;  // another program for the device path
+  const cl_context cl = opencl_context(context);
+  DeviceSampleBuffers in(cl, s);
+  Mem rgb(cl, 3 * s.size() * sizeof(float));
+  DeviceOutputs dout;
+  dout.rgb = rgb.get();
+  const ProgramCacheCounters mid = program_cache_counters();
+  const ShadeStats device = shade_device(shader, scene, in.view(s.size()), dout, options);
+  ASSERT_GT(program_cache_counters().builds, mid.builds) << "the device shade must have compiled";
+  EXPECT_GT(device.build_seconds, 0.0);
+  EXPECT_LE(device.build_seconds, device.total_seconds);
+}
+
 // A cold prepare used to leave the driver's compile at the first launch to the first shade
 // (1.14 s, with build_seconds 0). A build nonce makes the prepare a real compile every run.
 TEST(MisusePrepare, PrepareThenTheFirstShadeCompilesNothingOnEitherPath) {
@@ -740,6 +817,11 @@ TEST(MisusePrepare, PrepareThenTheFirstShadeCompilesNothingOnEitherPath) {
   ASSERT_EQ(prepared.source, PrepareStats::Source::Built);
   ASSERT_GT(ready.builds, before.builds)
       << "the prepare must have compiled for the test to mean anything";
+  // What it spent is counted where it was spent: the build from source and the driver's compile
+  // at the first launch, each part of the whole.
+  EXPECT_GT(prepared.build_seconds, 0.0);
+  EXPECT_GT(prepared.first_launch_seconds, 0.0);
+  EXPECT_GE(prepared.seconds, prepared.build_seconds + prepared.first_launch_seconds);
 
   OutputBuffer out;
   out.resize(s.size());

@@ -118,19 +118,11 @@ std::vector<cl::Event> checked_wait_list(const Context::Impl& ctx,
   return events;
 }
 
-void CL_CALLBACK release_counts(cl_event, cl_int, void* counts) {
-  delete static_cast<std::shared_ptr<StateCounts>*>(counts);
-}
-
-}  // namespace
-
-PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
-                           const DeviceOutputs& out, const ShadeOptions& options,
-                           const std::vector<cl_event>& wait_list) {
-  auto pending = std::make_unique<PendingShade::State>(shader.context());
-  pending->t0 = std::chrono::steady_clock::now();
-  pending->policy = options.nonfinite;
-  Context::Impl& ctx = context_impl(shader.context());
+// Everything a device call is given, checked before anything is enqueued, whatever the count:
+// options, the sample count, and each buffer's context and size (null buffers are refused only
+// where `count` samples need them).
+void check_device_call(const Context::Impl& ctx, const DeviceSamples& samples,
+                       const DeviceOutputs& out, const ShadeOptions& options) {
   if (options.half_storage) throw InputError("shade_device: half storage takes host arrays");
   if (!std::isfinite(options.cull_threshold))
     throw InputError("cull threshold " + std::to_string(options.cull_threshold) +
@@ -150,25 +142,43 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
                      "calls");
   const bool dbl = options.precision == Precision::Reference;
   const std::size_t real = dbl ? 8 : 4;
-  if (n > 0) {
-    const DeviceBuffer* in[6] = {&samples.px, &samples.py, &samples.pz,
-                                 &samples.nx, &samples.ny, &samples.nz};
-    const char* in_names[6] = {"px", "py", "pz", "nx", "ny", "nz"};
-    for (int i = 0; i < 6; ++i) {
-      if (!*in[i])
-        throw InputError(std::string("shade_device: the ") + in_names[i] + " buffer is null");
+  const DeviceBuffer* in[6] = {&samples.px, &samples.py, &samples.pz,
+                               &samples.nx, &samples.ny, &samples.nz};
+  const char* in_names[6] = {"px", "py", "pz", "nx", "ny", "nz"};
+  for (int i = 0; i < 6; ++i) {
+    if (*in[i])
       check_buffer(ctx, in[i]->mem, in_names[i], n, 4, "1 float each");
-    }
-    if (samples.material_u32)
-      check_buffer(ctx, samples.material_u32.mem, "material_u32", n, 4, "1 uint32 each");
-    if (samples.mask) check_buffer(ctx, samples.mask.mem, "mask", n, 1, "1 byte each");
-    if (!out.rgb) throw InputError("shade_device: the rgb output buffer is null");
-    const char* unit = dbl ? "3 doubles each, for precision 'reference'" : "3 floats each";
-    check_buffer(ctx, out.rgb.mem, "rgb", n, 3 * real, unit);
-    if (out.ambient) check_buffer(ctx, out.ambient.mem, "ambient", n, 3 * real, unit);
-    if (out.diffuse) check_buffer(ctx, out.diffuse.mem, "diffuse", n, 3 * real, unit);
-    if (out.specular) check_buffer(ctx, out.specular.mem, "specular", n, 3 * real, unit);
+    else if (n > 0)
+      throw InputError(std::string("shade_device: the ") + in_names[i] + " buffer is null");
   }
+  if (samples.material_u32)
+    check_buffer(ctx, samples.material_u32.mem, "material_u32", n, 4, "1 uint32 each");
+  if (samples.mask) check_buffer(ctx, samples.mask.mem, "mask", n, 1, "1 byte each");
+  if (!out.rgb && n > 0) throw InputError("shade_device: the rgb output buffer is null");
+  const char* unit = dbl ? "3 doubles each, for precision 'reference'" : "3 floats each";
+  const DeviceBuffer* outs[4] = {&out.rgb, &out.ambient, &out.diffuse, &out.specular};
+  const char* out_names[4] = {"rgb", "ambient", "diffuse", "specular"};
+  for (int i = 0; i < 4; ++i)
+    if (*outs[i]) check_buffer(ctx, outs[i]->mem, out_names[i], n, 3 * real, unit);
+}
+
+void CL_CALLBACK release_counts(cl_event, cl_int, void* counts) {
+  delete static_cast<std::shared_ptr<StateCounts>*>(counts);
+}
+
+}  // namespace
+
+PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
+                           const DeviceOutputs& out, const ShadeOptions& options,
+                           const std::vector<cl_event>& wait_list) {
+  auto pending = std::make_unique<PendingShade::State>(shader.context());
+  pending->t0 = std::chrono::steady_clock::now();
+  pending->policy = options.nonfinite;
+  Context::Impl& ctx = context_impl(shader.context());
+  check_device_call(ctx, samples, out, options);
+  const std::size_t n = samples.count;
+  const bool dbl = options.precision == Precision::Reference;
+  const std::size_t real = dbl ? 8 : 4;
   std::vector<cl::Event> user_wait = checked_wait_list(ctx, wait_list);
   const LightModel lights = derive_lights(scene);
   const Plan plan = make_plan(ctx.info, options, scene, lights);
@@ -316,7 +326,12 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
 
 ShadeStats shade_device(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
                         const DeviceOutputs& out, const ShadeOptions& options) {
-  if (samples.count == 0) return ShadeStats{};
+  if (samples.count == 0) {
+    // Nothing to shade, but the call is checked as any other: a mistake found at 0 samples is
+    // one that will not surface at the first real frame.
+    check_device_call(context_impl(shader.context()), samples, out, options);
+    return ShadeStats{};
+  }
   return enqueue_shade(shader, scene, samples, out, options).wait();
 }
 

@@ -107,6 +107,19 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
                            const DeviceOutputs& out, const ShadeOptions& options = {},
                            const std::vector<cl_event>& wait_list = {});
 
+// The same with a wait list of the C++ bindings' events (std::vector<cl::Event>, or of anything
+// whose operator() gives a cl_event).
+template <typename Event, typename = std::enable_if_t<std::is_same_v<
+                              std::decay_t<decltype(std::declval<const Event&>()())>, cl_event>>>
+PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
+                           const DeviceOutputs& out, const ShadeOptions& options,
+                           const std::vector<Event>& wait_list) {
+  std::vector<cl_event> events;
+  events.reserve(wait_list.size());
+  for (const Event& e : wait_list) events.push_back(e());
+  return enqueue_shade(shader, scene, samples, out, options, events);
+}
+
 // enqueue_shade, then wait().
 ShadeStats shade_device(const Shader& shader, const Scene& scene, const DeviceSamples& samples,
                         const DeviceOutputs& out, const ShadeOptions& options = {});

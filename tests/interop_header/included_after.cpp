@@ -1,6 +1,6 @@
 // clshade/opencl_interop.hpp included after the C++ bindings, at their newest target version;
-// enqueue_shade inside a bindings command stream: it waits for a cl::UserEvent, and the event it
-// returns orders the caller's read.
+// enqueue_shade inside a bindings command stream: it waits for a cl::UserEvent given as a
+// std::vector<cl::Event>, and the event it returns orders the caller's read.
 #define CL_HPP_TARGET_OPENCL_VERSION 300
 #include <CL/opencl.hpp>
 // clshade's header after the bindings, on purpose.
@@ -53,7 +53,9 @@ TEST(InteropHeaderIncludedAfter, EnqueueShadeWaitsForAUserEventAndOrdersTheReadA
     cl::UserEvent& event;
     ~OpenAtExit() { event.setStatus(CL_COMPLETE); }
   } open_at_exit{gate};
-  PendingShade pending = enqueue_shade(shader, scene, in, out, {}, {gate()});
+  // The bindings' own events as the wait list (the cl::Event overload).
+  const std::vector<cl::Event> after{gate};
+  PendingShade pending = enqueue_shade(shader, scene, in, out, {}, after);
   const std::vector<cl::Event> shaded{cl::Event(pending.event(), true)};
   std::vector<float> got(3 * n);
   cl::Event read;
