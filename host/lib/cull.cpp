@@ -311,14 +311,82 @@ void choose(const std::vector<std::uint32_t>& candidates, const std::vector<doub
   out.dropped = used;
 }
 
+// Tile's choice among the candidates of its block: with a threshold, the lights whose bound is
+// zero over the tile (cone or normals missed) drop for free and the rest by `choose`; without,
+// the lights whose range misses the tile. A list that keeps nearly every light is not worth its
+// memory: the tile then keeps all. `nonzero` and `bounds` are scratch.
+void choose_for_tile(const std::vector<std::uint32_t>& candidates,
+                     const std::vector<BoundLight>& lights, const Box& box, double threshold,
+                     bool normal_cone, Choice& c, std::vector<std::uint32_t>& nonzero,
+                     std::vector<double>& bounds) {
+  const std::size_t light_count = lights.size();
+  if (threshold > 0.0) {
+    nonzero.clear();
+    bounds.clear();
+    for (std::uint32_t li : candidates) {
+      const double b = bound(lights[li], box, normal_cone);
+      if (b > 0.0) {
+        nonzero.push_back(li);
+        bounds.push_back(b);
+      }
+    }
+    choose(nonzero, bounds, threshold, c);
+  } else {
+    c.kept.clear();
+    for (std::uint32_t li : candidates)
+      if (!out_of_range(lights[li], box)) c.kept.push_back(li);
+  }
+  if (c.kept.size() + light_count / 16 >= light_count) {
+    c.all = true;
+    c.dropped = 0.0;
+    c.kept.clear();
+    c.kept.shrink_to_fit();
+  }
+}
+
+// The kernel's layout: the identity list of every light first, then each tile's own list, its
+// group boundaries in `starts`; and the figures of the lists.
+void lay_out(const std::vector<Choice>& choices, const std::vector<std::size_t>& group_starts,
+             const TiledSamples& samples, unsigned tile_size, TileLists& out) {
+  const std::size_t light_count = group_starts.back(), groups = group_starts.size() - 1;
+  const std::size_t tiles = choices.size();
+  out.lights.resize(light_count);
+  for (std::size_t i = 0; i < light_count; ++i) out.lights[i] = static_cast<std::uint32_t>(i);
+  out.starts.resize(tiles * (groups + 1));
+  out.counts.resize(tiles);
+  double evaluated = 0.0;
+  for (std::size_t t = 0; t < tiles; ++t) {
+    const Choice& c = choices[t];
+    std::uint32_t* row = out.starts.data() + t * (groups + 1);
+    if (c.all) {
+      for (std::size_t g = 0; g <= groups; ++g)
+        row[g] = static_cast<std::uint32_t>(group_starts[g]);
+      out.counts[t] = static_cast<std::uint32_t>(light_count);
+    } else {
+      const std::size_t base = out.lights.size();
+      out.lights.insert(out.lights.end(), c.kept.begin(), c.kept.end());
+      std::size_t k = 0;
+      for (std::size_t g = 0; g <= groups; ++g) {
+        while (k < c.kept.size() && c.kept[k] < group_starts[g]) ++k;
+        row[g] = static_cast<std::uint32_t>(base + k);
+      }
+      row[groups] = static_cast<std::uint32_t>(base + c.kept.size());
+      out.counts[t] = static_cast<std::uint32_t>(c.kept.size());
+    }
+    out.max_dropped_bound = std::max(out.max_dropped_bound, c.dropped);
+    const std::size_t f = t * tile_size;
+    evaluated += static_cast<double>(out.counts[t]) *
+                 static_cast<double>(std::min(samples.count, f + tile_size) - f);
+  }
+  out.mean_lights = samples.count ? evaluated / static_cast<double>(samples.count) : 0.0;
+}
+
 }  // namespace
 
 TileLists build_tile_lists(const Scene& scene, const LightModel& model, const TiledSamples& samples,
                            unsigned tile_size, double threshold, bool normal_cone) {
   TileLists out;
   const std::size_t light_count = model.lights.size();
-  const std::vector<std::size_t> group_starts = model.group_starts();
-  const std::size_t groups = group_starts.size() - 1;
   const MaterialMax mat = material_max(scene);
   std::vector<BoundLight> lights;
   lights.reserve(light_count);
@@ -352,67 +420,13 @@ TileLists build_tile_lists(const Scene& scene, const LightModel& model, const Ti
                                           : out_of_range(lights[li], block);
         if (!zero) candidates.push_back(static_cast<std::uint32_t>(li));
       }
-      for (std::size_t t = t0; t < t1; ++t) {
-        const Box& box = info[t].box;
-        Choice& c = choices[t];
-        if (threshold > 0.0) {
-          // Lights whose bound is zero over the tile (cone or normals missed) drop for free.
-          nonzero.clear();
-          bounds.clear();
-          for (std::uint32_t li : candidates) {
-            const double b = bound(lights[li], box, normal_cone);
-            if (b > 0.0) {
-              nonzero.push_back(li);
-              bounds.push_back(b);
-            }
-          }
-          choose(nonzero, bounds, threshold, c);
-        } else {
-          c.kept.clear();
-          for (std::uint32_t li : candidates)
-            if (!out_of_range(lights[li], box)) c.kept.push_back(li);
-        }
-        // Lists that keep nearly every light are not worth their memory: the tile keeps all.
-        if (c.kept.size() + light_count / 16 >= light_count) {
-          c.all = true;
-          c.dropped = 0.0;
-          c.kept.clear();
-          c.kept.shrink_to_fit();
-        }
-      }
+      for (std::size_t t = t0; t < t1; ++t)
+        choose_for_tile(candidates, lights, info[t].box, threshold, normal_cone, choices[t],
+                        nonzero, bounds);
     }
   });
 
-  // The kernel's layout: the identity list of every light first, then each tile's own list.
-  out.lights.resize(light_count);
-  for (std::size_t i = 0; i < light_count; ++i) out.lights[i] = static_cast<std::uint32_t>(i);
-  out.starts.resize(tiles * (groups + 1));
-  out.counts.resize(tiles);
-  double evaluated = 0.0;
-  for (std::size_t t = 0; t < tiles; ++t) {
-    const Choice& c = choices[t];
-    std::uint32_t* row = out.starts.data() + t * (groups + 1);
-    if (c.all) {
-      for (std::size_t g = 0; g <= groups; ++g)
-        row[g] = static_cast<std::uint32_t>(group_starts[g]);
-      out.counts[t] = static_cast<std::uint32_t>(light_count);
-    } else {
-      const std::size_t base = out.lights.size();
-      out.lights.insert(out.lights.end(), c.kept.begin(), c.kept.end());
-      std::size_t k = 0;
-      for (std::size_t g = 0; g <= groups; ++g) {
-        while (k < c.kept.size() && c.kept[k] < group_starts[g]) ++k;
-        row[g] = static_cast<std::uint32_t>(base + k);
-      }
-      row[groups] = static_cast<std::uint32_t>(base + c.kept.size());
-      out.counts[t] = static_cast<std::uint32_t>(c.kept.size());
-    }
-    out.max_dropped_bound = std::max(out.max_dropped_bound, c.dropped);
-    const std::size_t f = t * tile_size;
-    evaluated += static_cast<double>(out.counts[t]) *
-                 static_cast<double>(std::min(samples.count, f + tile_size) - f);
-  }
-  out.mean_lights = samples.count ? evaluated / static_cast<double>(samples.count) : 0.0;
+  lay_out(choices, model.group_starts(), samples, tile_size, out);
   return out;
 }
 

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "clshade/errors.hpp"
@@ -162,8 +163,125 @@ void check_device_call(const Context::Impl& ctx, const DeviceSamples& samples,
     if (*outs[i]) check_buffer(ctx, outs[i]->mem, out_names[i], n, 3 * real, unit);
 }
 
+// The call's three programs, built or loaded, and what getting them ready cost. The general
+// kernel is enqueued whatever the plain one lists: the host does not wait to see.
+struct DevicePrograms {
+  ProgramEntry* plain = nullptr;
+  cl::Kernel* general = nullptr;
+  cl::Kernel* validate = nullptr;
+  double build_seconds = 0.0;
+  bool specialised = false;
+};
+
+DevicePrograms device_programs(Context::Impl& ctx, const Plan& plan, Specialise specialise) {
+  DevicePrograms d;
+  const PlainChoice chosen = plain_program(ctx, plan, specialise);
+  d.plain = chosen.program.entry;
+  d.specialised = chosen.specialised;
+  d.build_seconds = chosen.program.seconds();
+  for (KernelRole role : {KernelRole::General, KernelRole::Validate}) {
+    const ReadyProgram r = ready_program(ctx, plan, role);
+    store_in_background(ctx, plan, r, role);
+    d.build_seconds += r.seconds();
+    (role == KernelRole::General ? d.general : d.validate) = &kernel_of(*r.entry);
+  }
+  return d;
+}
+
+// The whole work-items, straight from the caller's buffers.
+KernelArgs whole_part(const KernelArgs& args, const DeviceSamples& samples,
+                      const DeviceOutputs& out, std::size_t whole) {
+  KernelArgs a = args;
+  a.dispatch.count = whole;
+  a.px = samples.px.mem;
+  a.py = samples.py.mem;
+  a.pz = samples.pz.mem;
+  a.nx = samples.nx.mem;
+  a.ny = samples.ny.mem;
+  a.nz = samples.nz.mem;
+  a.material_u32 = samples.material_u32.mem;
+  a.mask = samples.mask.mem;
+  a.rgb = out.rgb.mem;
+  a.ambient = out.ambient.mem;
+  a.diffuse = out.diffuse.mem;
+  a.specular = out.specular.mem;
+  return a;
+}
+
+// The last `tail` samples, fewer than a work-item, through a work-item's worth of device
+// buffers padded with background samples; the buffers are the pending call's.
+struct TailPart {
+  KernelArgs args;
+  cl::Buffer out[4];  // copied back into the caller's outputs after shading
+  cl::Buffer state;
+};
+
+TailPart tail_part(Context::Impl& ctx, PendingShade::State& pending, const KernelArgs& args,
+                   const DeviceSamples& samples, const cl_mem user_out[4], std::size_t whole,
+                   std::size_t tail, std::size_t lanes, std::size_t real) {
+  TailPart t;
+  KernelArgs& a = t.args;
+  a = args;
+  a.dispatch.count = lanes;
+  a.dispatch.tile_base = whole;  // so that the tail's samples are reported by their index
+  // A state of its own: shade_general takes every work-item its state lists, and the tail's
+  // work-item 0 is not the whole part's.
+  t.state = call_state(ctx, 1);
+  pending.buffers.push_back(t.state);
+  a.state = t.state();
+  auto padded = [&](cl_mem src, std::size_t elem) {
+    cl::Buffer b(ctx.context, CL_MEM_READ_WRITE, lanes * elem);
+    ctx.queue.enqueueFillBuffer(b, cl_uchar{0}, 0, lanes * elem);
+    if (src) ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
+    pending.buffers.push_back(b);
+    return b();
+  };
+  a.px = padded(samples.px.mem, 4);
+  a.py = padded(samples.py.mem, 4);
+  a.pz = padded(samples.pz.mem, 4);
+  a.nx = padded(samples.nx.mem, 4);
+  a.ny = padded(samples.ny.mem, 4);
+  a.nz = padded(samples.nz.mem, 4);
+  if (samples.material_u32) a.material_u32 = padded(samples.material_u32.mem, 4);
+  // The padding is background, whatever the caller's mask says.
+  std::vector<cl_uchar> pad_mask(lanes, 0);
+  std::fill(pad_mask.begin(), pad_mask.begin() + tail, cl_uchar{1});
+  cl::Buffer m(ctx.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, lanes, pad_mask.data());
+  if (samples.mask)
+    ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
+  pending.buffers.push_back(m);
+  a.mask = m();
+  // The tail's outputs start as the caller's values: a rejected call, which shades nothing,
+  // then copies back what was there.
+  cl_mem* outs[4] = {&a.rgb, &a.ambient, &a.diffuse, &a.specular};
+  for (int i = 0; i < 4; ++i) {
+    if (!user_out[i]) continue;
+    t.out[i] = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, 3 * lanes * real);
+    ctx.queue.enqueueCopyBuffer(cl::Buffer(user_out[i], true), t.out[i], 3 * whole * real, 0,
+                                3 * tail * real);
+    pending.buffers.push_back(t.out[i]);
+    *outs[i] = t.out[i]();
+  }
+  return t;
+}
+
 void CL_CALLBACK release_counts(cl_event, cl_int, void* counts) {
   delete static_cast<std::shared_ptr<StateCounts>*>(counts);
+}
+
+// Enqueues the read of the call's counts, which completes the call (`done`). The counts are
+// shared with a callback on it, so that they outlive a PendingShade dropped before then.
+void read_counts_when_done(Context::Impl& ctx, PendingShade::State& pending) {
+  std::vector<cl::Event> reads;
+  read_counts(ctx, pending.state, pending.counts.get(), reads);
+  pending.done = reads.back();
+  auto* keep = new std::shared_ptr<StateCounts>(pending.counts);
+  const cl_int err = clSetEventCallback(pending.done(), CL_COMPLETE, release_counts, keep);
+  if (err != CL_SUCCESS) {
+    // Without the callback the counts must outlive the read some other way: wait for it.
+    delete keep;
+    pending.done.wait();
+  }
 }
 
 }  // namespace
@@ -189,21 +307,12 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
   std::lock_guard<std::recursive_mutex> lock(ctx.mutex);
   pending->ctx = &ctx;
   pending->stats = base_stats(plan, n, lights.lights.size());
-  // The general kernel is enqueued whatever the plain one lists: the host does not wait to see.
-  const PlainChoice chosen = plain_program(ctx, plan, options.specialise);
-  double build_seconds = chosen.program.seconds();
-  cl::Kernel* shared[2];
-  for (KernelRole role : {KernelRole::General, KernelRole::Validate}) {
-    const ReadyProgram r = ready_program(ctx, plan, role);
-    store_in_background(ctx, plan, r, role);
-    build_seconds += r.seconds();
-    shared[role == KernelRole::General ? 0 : 1] = &kernel_of(*r.entry);
-  }
-  pending->stats.build_seconds = build_seconds;
-  pending->stats.specialised = chosen.specialised;
-  ProgramEntry& plain = *chosen.program.entry;
-  cl::Kernel& general = *shared[0];
-  cl::Kernel& validate = *shared[1];
+  const DevicePrograms programs = device_programs(ctx, plan, options.specialise);
+  pending->stats.build_seconds = programs.build_seconds;
+  pending->stats.specialised = programs.specialised;
+  ProgramEntry& plain = *programs.plain;
+  cl::Kernel& general = *programs.general;
+  cl::Kernel& validate = *programs.validate;
   cl_call([&] {
     const SceneBuffers scene_buffers = upload_scene(ctx, packed);
     pending->buffers = {scene_buffers.lights, scene_buffers.materials};
@@ -224,70 +333,12 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     // worth of device buffers padded with background samples. Both are checked before either
     // is shaded: the validation kernels run first.
     std::vector<KernelArgs> dispatches;
-    if (whole > 0) {
-      KernelArgs a = args;
-      a.dispatch.count = whole;
-      a.px = samples.px.mem;
-      a.py = samples.py.mem;
-      a.pz = samples.pz.mem;
-      a.nx = samples.nx.mem;
-      a.ny = samples.ny.mem;
-      a.nz = samples.nz.mem;
-      a.material_u32 = samples.material_u32.mem;
-      a.mask = samples.mask.mem;
-      a.rgb = out.rgb.mem;
-      a.ambient = out.ambient.mem;
-      a.diffuse = out.diffuse.mem;
-      a.specular = out.specular.mem;
-      dispatches.push_back(a);
-    }
+    if (whole > 0) dispatches.push_back(whole_part(args, samples, out, whole));
     cl_mem user_out[4] = {out.rgb.mem, out.ambient.mem, out.diffuse.mem, out.specular.mem};
-    cl::Buffer tail_out[4];
-    cl::Buffer tail_state;
+    std::optional<TailPart> t;
     if (tail > 0) {
-      KernelArgs a = args;
-      a.dispatch.count = lanes;
-      a.dispatch.tile_base = whole;  // so that the tail's samples are reported by their index
-      // A state of its own: shade_general takes every work-item its state lists, and the tail's
-      // work-item 0 is not the whole part's.
-      tail_state = call_state(ctx, 1);
-      pending->buffers.push_back(tail_state);
-      a.state = tail_state();
-      auto padded = [&](cl_mem src, std::size_t elem) {
-        cl::Buffer b(ctx.context, CL_MEM_READ_WRITE, lanes * elem);
-        ctx.queue.enqueueFillBuffer(b, cl_uchar{0}, 0, lanes * elem);
-        if (src)
-          ctx.queue.enqueueCopyBuffer(cl::Buffer(src, true), b, whole * elem, 0, tail * elem);
-        pending->buffers.push_back(b);
-        return b();
-      };
-      a.px = padded(samples.px.mem, 4);
-      a.py = padded(samples.py.mem, 4);
-      a.pz = padded(samples.pz.mem, 4);
-      a.nx = padded(samples.nx.mem, 4);
-      a.ny = padded(samples.ny.mem, 4);
-      a.nz = padded(samples.nz.mem, 4);
-      if (samples.material_u32) a.material_u32 = padded(samples.material_u32.mem, 4);
-      // The padding is background, whatever the caller's mask says.
-      std::vector<cl_uchar> pad_mask(lanes, 0);
-      std::fill(pad_mask.begin(), pad_mask.begin() + tail, cl_uchar{1});
-      cl::Buffer m(ctx.context, CL_MEM_READ_WRITE | CL_MEM_COPY_HOST_PTR, lanes, pad_mask.data());
-      if (samples.mask)
-        ctx.queue.enqueueCopyBuffer(cl::Buffer(samples.mask.mem, true), m, whole, 0, tail);
-      pending->buffers.push_back(m);
-      a.mask = m();
-      // The tail's outputs start as the caller's values: a rejected call, which shades nothing,
-      // then copies back what was there.
-      cl_mem* outs[4] = {&a.rgb, &a.ambient, &a.diffuse, &a.specular};
-      for (int i = 0; i < 4; ++i) {
-        if (!user_out[i]) continue;
-        tail_out[i] = cl::Buffer(ctx.context, CL_MEM_READ_WRITE, 3 * lanes * real);
-        ctx.queue.enqueueCopyBuffer(cl::Buffer(user_out[i], true), tail_out[i], 3 * whole * real, 0,
-                                    3 * tail * real);
-        pending->buffers.push_back(tail_out[i]);
-        *outs[i] = tail_out[i]();
-      }
-      dispatches.push_back(a);
+      t = tail_part(ctx, *pending, args, samples, user_out, whole, tail, lanes, real);
+      dispatches.push_back(t->args);
     }
     // Every part is validated into the call's state; the tail's state then takes its counts.
     for (const KernelArgs& a : dispatches) {
@@ -295,8 +346,8 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
       v.state = pending->state();
       pending->kernels.push_back(enqueue_kernel(ctx, validate, plan, v, a.dispatch.count / lanes));
     }
-    if (tail_state())
-      ctx.queue.enqueueCopyBuffer(pending->state, tail_state,
+    if (t)
+      ctx.queue.enqueueCopyBuffer(pending->state, t->state,
                                   CLSHADE_STATE_NONFINITE * sizeof(cl_uint),
                                   CLSHADE_STATE_NONFINITE * sizeof(cl_uint), 2 * sizeof(cl_uint));
     for (const KernelArgs& a : dispatches)
@@ -304,21 +355,12 @@ PendingShade enqueue_shade(const Shader& shader, const Scene& scene, const Devic
     for (const KernelArgs& a : dispatches)
       pending->kernels.push_back(enqueue_kernel(
           ctx, general, plan, a, std::max<std::size_t>(a.dispatch.count / lanes, 1)));
-    for (int i = 0; i < 4; ++i) {
-      if (!tail_out[i]()) continue;
-      ctx.queue.enqueueCopyBuffer(tail_out[i], cl::Buffer(user_out[i], true), 0, 3 * whole * real,
+    for (int i = 0; t && i < 4; ++i) {
+      if (!t->out[i]()) continue;
+      ctx.queue.enqueueCopyBuffer(t->out[i], cl::Buffer(user_out[i], true), 0, 3 * whole * real,
                                   3 * tail * real);
     }
-    std::vector<cl::Event> reads;
-    read_counts(ctx, pending->state, pending->counts.get(), reads);
-    pending->done = reads.back();
-    auto* keep = new std::shared_ptr<StateCounts>(pending->counts);
-    const cl_int err = clSetEventCallback(pending->done(), CL_COMPLETE, release_counts, keep);
-    if (err != CL_SUCCESS) {
-      // Without the callback the counts must outlive the read some other way: wait for it.
-      delete keep;
-      pending->done.wait();
-    }
+    read_counts_when_done(ctx, *pending);
     return 0;
   });
   return make_pending_shade(std::move(pending));

@@ -162,84 +162,107 @@ cl::Buffer Stager::scratch(int slot, std::size_t bytes, cl_mem_flags flags) {
   return ctx_.scratch[slot];
 }
 
+cl::Buffer Stager::read_only(const void* p, std::size_t bytes, bool in_place) const {
+  return cl::Buffer(ctx_.context,
+                    CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
+                    bytes, const_cast<void*>(p));
+}
+
+// Positions (a = 0) or normals (a = 1) of chunk c: in place when planar floats on a CPU device
+// suffice, else copied (deinterleaved, rebased, rounded to half, padded) into staging planes.
+void Stager::stage_vec3(std::size_t c, int a) {
+  Chunk& k = *staged_[c];
+  const Spec& spec = specs_[c];
+  const Vec3Input& v = a == 0 ? in_.samples->positions : in_.samples->normals;
+  const std::size_t first = spec.first, m = chunk_device_size(c), last = spec.count - 1;
+  auto staged_input = [&](int slot, const void* p, std::size_t bytes) {
+    if (ctx_.info.is_cpu) return read_only(p, bytes, true);
+    cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
+    ctx_.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
+    return b;
+  };
+  const bool rebase = a == 0 && in_.rebase;
+  const bool copy = spec.padded || !v.is_planar() || half_ || rebase || !direct_in_;
+  if (copy) {
+    const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
+    float* f[3] = {nullptr, nullptr, nullptr};
+    cl_half* h[3] = {nullptr, nullptr, nullptr};
+    for (int j = 0; j < 3; ++j) {
+      if (half_) {
+        k.half_planes[3 * a + j].resize(m);
+        h[j] = k.half_planes[3 * a + j].data();
+      } else {
+        f[j] = plane(c, 3 * a + j, m);
+      }
+    }
+    copy_planes(v, first, m, last, rebase, o, f, h);
+  }
+  const float* src[3] = {v.x, v.y, v.z};
+  for (int j = 0; j < 3; ++j) {
+    const int p = 3 * a + j;
+    if (half_)
+      k.in[p] = staged_input(p, k.half_planes[p].data(), m * 2);
+    else if (!copy)
+      k.in[p] = read_only(src[j] + first, m * 4, true);
+    else
+      k.in[p] = staged_input(p, plane(c, p, m), m * 4);
+  }
+}
+
+// Material indices and the mask of chunk c: in place, or padded with the last sample's.
+void Stager::stage_indices(std::size_t c) {
+  Chunk& k = *staged_[c];
+  const Spec& spec = specs_[c];
+  const Samples& s = *in_.samples;
+  const std::size_t first = spec.first, m = chunk_device_size(c), last = spec.count - 1;
+  const bool cpu = ctx_.info.is_cpu;
+  const std::uint8_t* mask = in_.mask ? in_.mask : s.mask;
+  if (spec.padded) {
+    auto pad = [&](auto* src, auto& dst) {
+      dst.resize(m);
+      for (std::size_t i = 0; i < m; ++i) dst[i] = src[first + std::min(i, last)];
+      return dst.data();
+    };
+    if (s.material_u32) k.mat32_buffer = read_only(pad(s.material_u32, k.mat32), m * 4, cpu);
+    if (s.material_u16) k.mat16_buffer = read_only(pad(s.material_u16, k.mat16), m * 2, cpu);
+    if (mask) k.mask_buffer = read_only(pad(mask, k.mask), m, cpu);
+  } else {
+    if (s.material_u32) k.mat32_buffer = read_only(s.material_u32 + first, m * 4, cpu);
+    if (s.material_u16) k.mat16_buffer = read_only(s.material_u16 + first, m * 2, cpu);
+    if (mask) k.mask_buffer = read_only(mask + first, m, cpu);
+  }
+}
+
+// Output buffers of chunk c: the caller's arrays in place on a CPU device (float outputs of a
+// whole chunk), else device buffers read back after the kernel.
+void Stager::stage_outputs(std::size_t c) {
+  Chunk& k = *staged_[c];
+  const Spec& spec = specs_[c];
+  const std::size_t first = spec.first, m = chunk_device_size(c);
+  float* user[4] = {out_.rgb, out_.ambient, out_.diffuse, out_.specular};
+  const std::size_t out_bytes = dbl_ ? 8 : half_ ? 2 : 4;
+  for (int i = 0; i < 4; ++i) {
+    const bool wanted = user[i] || (i == 0 && out_.rgb_double);
+    if (!wanted) continue;
+    if (direct_out_ && user[i] && !spec.padded)
+      k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
+                            3 * m * sizeof(float), user[i] + 3 * first);
+    else if (spec.padded)
+      k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY, 3 * m * out_bytes);
+    else
+      k.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
+  }
+}
+
 void Stager::stage(std::size_t c, KernelArgs& args) {
   cl_call([&] {
     staged_[c] = std::make_unique<Chunk>();
-    Chunk& k = *staged_[c];
-    const Spec& spec = specs_[c];
-    const Samples& s = *in_.samples;
-    const std::size_t first = spec.first, m = chunk_device_size(c), last = spec.count - 1;
-    const bool cpu = ctx_.info.is_cpu;
-    auto read_only = [&](const void* p, std::size_t bytes, bool in_place) {
-      return cl::Buffer(ctx_.context,
-                        CL_MEM_READ_ONLY | (in_place ? CL_MEM_USE_HOST_PTR : CL_MEM_COPY_HOST_PTR),
-                        bytes, const_cast<void*>(p));
-    };
-    auto staged_input = [&](int slot, const void* p, std::size_t bytes) {
-      if (cpu) return read_only(p, bytes, true);
-      cl::Buffer b = scratch(slot, bytes, CL_MEM_READ_ONLY);
-      ctx_.queue.enqueueWriteBuffer(b, CL_FALSE, 0, bytes, p);  // the chunk keeps p alive
-      return b;
-    };
-    const Vec3Input* vecs[2] = {&s.positions, &s.normals};
-    for (int a = 0; a < 2; ++a) {
-      const Vec3Input& v = *vecs[a];
-      const bool rebase = a == 0 && in_.rebase;
-      const bool copy = spec.padded || !v.is_planar() || half_ || rebase || !direct_in_;
-      if (copy) {
-        if (half_)
-          for (int j = 0; j < 3; ++j) k.half_planes[3 * a + j].resize(m);
-        const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
-        float* f[3] = {nullptr, nullptr, nullptr};
-        cl_half* h[3] = {nullptr, nullptr, nullptr};
-        for (int j = 0; j < 3; ++j) {
-          if (half_)
-            h[j] = k.half_planes[3 * a + j].data();
-          else
-            f[j] = plane(c, 3 * a + j, m);
-        }
-        copy_planes(v, first, m, last, rebase, o, f, h);
-      }
-      const float* src[3] = {v.x, v.y, v.z};
-      for (int j = 0; j < 3; ++j) {
-        const int p = 3 * a + j;
-        if (half_)
-          k.in[p] = staged_input(p, k.half_planes[p].data(), m * 2);
-        else if (!copy)
-          k.in[p] = read_only(src[j] + first, m * 4, true);
-        else
-          k.in[p] = staged_input(p, plane(c, p, m), m * 4);
-      }
-    }
-    const std::uint8_t* mask = in_.mask ? in_.mask : s.mask;
-    if (spec.padded) {
-      auto pad = [&](auto* src, auto& dst) {
-        dst.resize(m);
-        for (std::size_t i = 0; i < m; ++i) dst[i] = src[first + std::min(i, last)];
-        return dst.data();
-      };
-      if (s.material_u32) k.mat32_buffer = read_only(pad(s.material_u32, k.mat32), m * 4, cpu);
-      if (s.material_u16) k.mat16_buffer = read_only(pad(s.material_u16, k.mat16), m * 2, cpu);
-      if (mask) k.mask_buffer = read_only(pad(mask, k.mask), m, cpu);
-    } else {
-      if (s.material_u32) k.mat32_buffer = read_only(s.material_u32 + first, m * 4, cpu);
-      if (s.material_u16) k.mat16_buffer = read_only(s.material_u16 + first, m * 2, cpu);
-      if (mask) k.mask_buffer = read_only(mask + first, m, cpu);
-    }
-    float* user[4] = {out_.rgb, out_.ambient, out_.diffuse, out_.specular};
-    const std::size_t out_bytes = dbl_ ? 8 : half_ ? 2 : 4;
-    for (int i = 0; i < 4; ++i) {
-      const bool wanted = user[i] || (i == 0 && out_.rgb_double);
-      if (!wanted) continue;
-      if (direct_out_ && user[i] && !spec.padded)
-        k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY | CL_MEM_USE_HOST_PTR,
-                              3 * m * sizeof(float), user[i] + 3 * first);
-      else if (spec.padded)
-        k.out[i] = cl::Buffer(ctx_.context, CL_MEM_WRITE_ONLY, 3 * m * out_bytes);
-      else
-        k.out[i] = scratch(8 + i, 3 * m * out_bytes, CL_MEM_WRITE_ONLY);
-    }
-    args.dispatch.count = m;
+    stage_vec3(c, 0);
+    stage_vec3(c, 1);
+    stage_indices(c);
+    stage_outputs(c);
+    const Chunk& k = *staged_[c];
+    args.dispatch.count = chunk_device_size(c);
     args.px = k.in[0]();
     args.py = k.in[1]();
     args.pz = k.in[2]();

@@ -75,6 +75,10 @@ class Stager {
   std::vector<std::unique_ptr<Chunk>> staged_;
   cl::Buffer scratch(int slot, std::size_t bytes, cl_mem_flags flags);
   float* plane(std::size_t c, int p, std::size_t m);  // chunk c's float staging array p
+  cl::Buffer read_only(const void* p, std::size_t bytes, bool in_place) const;
+  void stage_vec3(std::size_t c, int a);
+  void stage_indices(std::size_t c);
+  void stage_outputs(std::size_t c);
 };
 
 }  // namespace clshade
