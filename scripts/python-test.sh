@@ -31,9 +31,18 @@ echo "python-test.sh: pip install $repo" >&2
 export CMAKE_BUILD_PARALLEL_LEVEL=${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}
 "${pip[@]}" install --quiet "$repo"
 
-# Program caches inside the build tree: hermetic, and warm on the next run.
-export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$repo/build/python-test/pocl-cache}
-export CLSHADE_CACHE_DIR=${CLSHADE_CACHE_DIR:-$repo/build/python-test/clshade-cache}
+# Program caches inside the build tree: hermetic, and warm on the next run. Those of the C++
+# suite (scripts/test.sh) when it has run: the kernels are the same text, so what it compiled is
+# not compiled again here.
+cache_root=$repo/build/python-test
+if [[ -d ${CLSHADE_BUILD_DIR:-$repo/build}/tests/cache/pocl ]]; then
+  cache_root=${CLSHADE_BUILD_DIR:-$repo/build}/tests/cache
+  export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$cache_root/pocl}
+  export CLSHADE_CACHE_DIR=${CLSHADE_CACHE_DIR:-$cache_root/clshade}
+else
+  export POCL_CACHE_DIR=${POCL_CACHE_DIR:-$cache_root/pocl-cache}
+  export CLSHADE_CACHE_DIR=${CLSHADE_CACHE_DIR:-$cache_root/clshade-cache}
+fi
 mkdir -p "$POCL_CACHE_DIR" "$CLSHADE_CACHE_DIR"
 
 # From the repository root, which has no clshade/ of its own (python/ has the sources without the

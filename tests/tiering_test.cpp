@@ -5,12 +5,18 @@
 // background builder themselves, with a program cache of their own so that the scene's
 // program is new to it.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "clshade/clshade.hpp"
 #include "clshade/program_cache.hpp"
@@ -134,6 +140,55 @@ TEST(Tiering, TheHelperStoresTheProgramForTheNextProcess) {
               kPatienceSeconds)
         << "no process found the helper's program in the cache";
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+}
+
+// The processes whose command line holds every one of `parts`, from /proc. (The helper detaches
+// from its caller, so it is not found among the caller's children.)
+std::vector<int> processes_with(const std::vector<std::string>& parts) {
+  std::vector<int> found;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    const std::string pid = e.path().filename().string();
+    if (pid.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(e.path() / "cmdline", std::ios::binary);
+    const std::string cmdline((std::istreambuf_iterator<char>(in)),
+                              std::istreambuf_iterator<char>());
+    bool all = !cmdline.empty();
+    for (const std::string& p : parts) all = all && cmdline.find(p) != std::string::npos;
+    if (all) found.push_back(std::stoi(pid));
+  }
+  return found;
+}
+
+// The helper outlives a one-shot caller such as `clshade render ... | cat`: holding the caller's
+// standard streams, it kept such a pipe open until its compile ended, and the pipe's reader
+// waited seconds for a result that was long written. Its streams must be /dev/null.
+TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(53, 0);
+  ShadeOptions o;
+  o.build_nonce = std::random_device{}() | 1u;  // a cold compile: the helper runs a while
+  const std::string nonce = "-DCLSHADE_BUILD_NONCE=" + std::to_string(o.build_nonce);
+  Context ctx;
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  std::vector<int> helpers;
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((helpers = processes_with({"clshade-builder", nonce})).empty() &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(helpers.empty()) << "no clshade-builder process was seen during the build";
+  for (int fd = 0; fd < 3; ++fd) {
+    std::error_code ec;
+    const std::string link = "/proc/" + std::to_string(helpers[0]) + "/fd/" + std::to_string(fd);
+    const std::filesystem::path target = std::filesystem::read_symlink(link, ec);
+    if (ec && !std::filesystem::exists("/proc/" + std::to_string(helpers[0]))) {
+      GTEST_FAIL() << "the helper ended before its streams could be read";
+    }
+    EXPECT_EQ(target.string(), "/dev/null") << "descriptor " << fd << " of the helper";
   }
 }
 
