@@ -173,31 +173,23 @@ CLSHADE_INLINE intv nonfinite_lanes(const IN_LANES a, const IN_LANES b, const IN
 #else
   const uint32v m = 0x7f800000u;
   return CLSHADE_CAT(convert_, intv)(((CLSHADE_CAT(as_, uint32v)(a) & m) == m) |
-                                      ((CLSHADE_CAT(as_, uint32v)(b) & m) == m) |
-                                      ((CLSHADE_CAT(as_, uint32v)(c) & m) == m));
+                                     ((CLSHADE_CAT(as_, uint32v)(b) & m) == m) |
+                                     ((CLSHADE_CAT(as_, uint32v)(c) & m) == m));
 #endif
 }
 
 /* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
-CLSHADE_INLINE int shade_samples(const clshade_dispatch* args, const frame_t* frame_ptr,
-                                 __global const IN_T* restrict px, __global const IN_T* restrict py,
-                                 __global const IN_T* restrict pz,
-                                 __global const IN_T* restrict nx_in,
-                                 __global const IN_T* restrict ny_in,
-                                 __global const IN_T* restrict nz_in,
-                                 __global const uint* restrict material_u32,
-                                 __global const ushort* restrict material_u16,
-                                 __global const uchar* restrict mask,
-                                 __global const material_t* restrict materials,
-                                 __global const light_t* restrict lights,
-                                 __global const uint* restrict tile_starts,
-                                 __global const uint* restrict tile_lights,
-                                 __global OUT_T* restrict out_rgb,
-                                 __global OUT_T* restrict out_ambient,
-                                 __global OUT_T* restrict out_diffuse,
-                                 __global OUT_T* restrict out_specular,
-                                 __global const uint* restrict state, const ulong s,
-                                 const int mode) {
+CLSHADE_INLINE int shade_samples(
+    const clshade_dispatch* args, const frame_t* frame_ptr, __global const IN_T* restrict px,
+    __global const IN_T* restrict py, __global const IN_T* restrict pz,
+    __global const IN_T* restrict nx_in, __global const IN_T* restrict ny_in,
+    __global const IN_T* restrict nz_in, __global const uint* restrict material_u32,
+    __global const ushort* restrict material_u16, __global const uchar* restrict mask,
+    __global const material_t* restrict materials, __global const light_t* restrict lights,
+    __global const uint* restrict tile_starts, __global const uint* restrict tile_lights,
+    __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
+    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular,
+    __global const uint* restrict state, const ulong s, const int mode) {
   const frame_t frame = *frame_ptr;
   /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
   intv keep = (intv)(-1);
