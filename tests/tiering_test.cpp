@@ -192,6 +192,49 @@ TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
   }
 }
 
+// Processes that meet a new feature set at the same moment (a render farm's frames, a test
+// suite) each start a helper for it. The helpers take turns on a lock by the cache entry: one
+// compiles, the others wait and then load its program, instead of compiling it once each on
+// the cores the frames need. Three Contexts stand for three processes here: each has its own
+// background builds and starts its own helper.
+TEST(Tiering, HelpersForTheSameProgramCompileItOnce) {
+  test::TempDir cache, driver_cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  // The helpers' driver cache is empty too, so that the first compile takes seconds. (A build
+  // nonce would do that as well, but its programs are never stored, by design.)
+  ScopedEnv pocl_dir("POCL_CACHE_DIR", driver_cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(59, 0);
+  const ShadeOptions o;
+  std::vector<Context> contexts(3);
+  std::vector<Shader> shaders;
+  for (const Context& c : contexts) shaders.emplace_back(c);
+  // The generic kernels in the cache first (built and stored by this process), so that the only
+  // helpers started below are those for the specialised program.
+  ShadeOptions generic = o;
+  generic.specialise = Specialise::Never;
+  shaders[0].prepare(w.scene, generic);
+  const ProgramCacheCounters before = program_cache_counters();
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  // Every helper starts before the first can have finished a cold compile (seconds).
+  for (const Shader& s : shaders)
+    EXPECT_FALSE(s.shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (const Shader& s : shaders) {
+    while (!s.shade(w.scene, w.samples.view(), out.view(), o).specialised) {
+      ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+                kPatienceSeconds)
+          << "a Context never swapped to the specialised kernel";
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  const ProgramCacheCounters after = program_cache_counters();
+  EXPECT_EQ(after.helper_builds - before.helper_builds, 1u)
+      << "helpers compiled the same program more than once";
+  EXPECT_EQ(after.helper_loads - before.helper_loads, 2u);
+}
+
 TEST(Tiering, NeverAndAlwaysDoNotDependOnTheBackground) {
   test::TempDir cache;
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());

@@ -1,12 +1,17 @@
 // clshade-builder: builds one program for a process that shades meanwhile (host/lib/background.hpp)
 // and stores it in the on-disk program cache, with its kernel's work-group function compiled by
 // a first launch, so that the process loads it in milliseconds. Run by the library, not by
-// users: it reports on the file descriptor it is given, "launched" once the driver has compiled
+// users: it reports on the file descriptor it is given "source built" or "source cache" (found
+// in the cache, stored by another process), "launched" once the driver has compiled
 // the kernel (PoCL keeps it in its own cache then, where the caller can find it at once), then
 // "ok" once the program is in clshade's cache, or "failed: why".
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
@@ -16,6 +21,7 @@
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
 #include "context_impl.hpp"
+#include "disk_cache.hpp"
 #include "dispatch.hpp"
 #include "plan.hpp"
 #include "program_cache.hpp"
@@ -29,9 +35,63 @@ void report(int fd, const std::string& line) {
   (void)ignored;
 }
 
+// One build of a program at a time on this machine: every process that shades a new feature set
+// starts a helper for it, and a dozen processes doing so at once would otherwise compile the
+// same program a dozen times over, on the cores their frames need. The helper holds an exclusive
+// lock on a file next to the program's cache entry while it builds; another helper for the same
+// program sleeps on that lock, then finds the program in the cache and loads it in milliseconds.
+// The kernel drops the lock when its holder exits, however it exits, so a crashed build leaves
+// no stale lock. A build without the lock (no cache directory, a file that cannot be created) is
+// only slower, never wrong.
+class BuildLock {
+ public:
+  // `what`: everything that names the build (device, entry, options); taken before OpenCL
+  // opens, so that a waiting helper holds no driver memory.
+  explicit BuildLock(const std::string& what) {
+    const std::string dir = clshade::disk_cache::directory();
+    if (dir.empty()) return;
+    path_ =
+        dir + "/" + clshade::disk_cache::hex64(clshade::disk_cache::fnv1a64(what)) + ".building";
+    for (;;) {
+      const int fd = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+      if (fd < 0) return;
+      if (::flock(fd, LOCK_EX) != 0) {
+        ::close(fd);
+        if (errno == EINTR) continue;
+        return;
+      }
+      // The holder before us removes the file when it is done: locked, ours is the file at the
+      // path only if nobody removed it meanwhile; otherwise lock the new one.
+      struct stat held {
+      }, named{};
+      if (::fstat(fd, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
+          held.st_ino == named.st_ino && held.st_dev == named.st_dev) {
+        fd_ = fd;
+        return;
+      }
+      ::close(fd);
+    }
+  }
+  ~BuildLock() {
+    if (fd_ < 0) return;
+    ::unlink(path_.c_str());  // before the unlock: a waiter then sees another file and retries
+    ::close(fd_);
+  }
+  BuildLock(const BuildLock&) = delete;
+  BuildLock& operator=(const BuildLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
 int run(const std::map<std::string, std::string>& a, int notify_fd) {
   using namespace clshade;
   try {
+    std::string what;
+    for (const auto& kv : a)
+      if (kv.first != "notify-fd") what += kv.first + '=' + kv.second + '\n';
+    const BuildLock lock(what);
     Context context(a.at("device"));
     Context::Impl& ctx = context_impl(context);
     if (ctx.info.device_name != a.at("device-name"))
@@ -43,6 +103,7 @@ int run(const std::map<std::string, std::string>& a, int notify_fd) {
     plan.local_size = std::stoul(a.at("local-size"));
     ProgramOrigin origin;
     ProgramEntry& entry = get_program(ctx, a.at("entry"), a.at("options"), nullptr, &origin);
+    report(notify_fd, origin == ProgramOrigin::Built ? "source built" : "source cache");
     first_launch(ctx, entry, plan);
     report(notify_fd, "launched");
     // Already in the cache (another process stored it meanwhile): nothing to store.

@@ -248,6 +248,16 @@ void BackgroundBuilds::check_process(Job& job) {
   ssize_t n;
   while ((n = ::read(job.notify_fd, buf, sizeof buf)) > 0) job.said.append(buf, n);
   const bool ended = n == 0 || (n < 0 && errno != EAGAIN && errno != EINTR);
+  if (!job.source_counted) {
+    // The helper names its program's origin before it launches the kernel.
+    if (job.said.find("source built\n") != std::string::npos) {
+      disk_cache::count(disk_cache::Event::HelperBuild);
+      job.source_counted = true;
+    } else if (job.said.find("source cache\n") != std::string::npos) {
+      disk_cache::count(disk_cache::Event::HelperLoad);
+      job.source_counted = true;
+    }
+  }
   const bool stored = job.said.find("ok\n") != std::string::npos;
   const bool launched = job.said.find("launched\n") != std::string::npos;
   std::lock_guard<std::mutex> lock(done_mutex_);

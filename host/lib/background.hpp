@@ -71,6 +71,7 @@ class BackgroundBuilds {
     int pid = -1;                  // the helper's launcher, reaped once it exits
     std::string said;              // what the helper has reported so far
     bool in_driver_cache = false;  // done at "launched": the driver's cache holds the program
+    bool source_counted = false;   // the helper's "source ..." line is in the counters
     // A thread's result, under done_mutex_.
     std::optional<ProgramEntry> built;
     std::string error;

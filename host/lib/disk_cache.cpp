@@ -71,7 +71,7 @@ void remove_stale_temporaries(const std::string& dir) {
 }
 
 struct AtomicCounters {
-  std::atomic<std::uint64_t> n[6]{};
+  std::atomic<std::uint64_t> n[8]{};
   std::atomic<std::uint64_t> ns[3]{};  // build, load, store
 };
 
@@ -304,6 +304,8 @@ Counters counters() {
   c.stores = a.n[static_cast<int>(Event::Store)];
   c.store_failures = a.n[static_cast<int>(Event::StoreFailure)];
   c.rejected = a.n[static_cast<int>(Event::Rejected)];
+  c.helper_builds = a.n[static_cast<int>(Event::HelperBuild)];
+  c.helper_loads = a.n[static_cast<int>(Event::HelperLoad)];
   c.build_seconds = static_cast<double>(a.ns[0]) * 1e-9;
   c.load_seconds = static_cast<double>(a.ns[1]) * 1e-9;
   c.store_seconds = static_cast<double>(a.ns[2]) * 1e-9;

@@ -91,7 +91,16 @@ using Counters = ProgramCacheCounters;
 Counters counters();
 
 // For program_cache.cpp.
-enum class Event { MemoryHit, DiskLoad, Build, Store, StoreFailure, Rejected };
+enum class Event {
+  MemoryHit,
+  DiskLoad,
+  Build,
+  Store,
+  StoreFailure,
+  Rejected,
+  HelperBuild,
+  HelperLoad
+};
 void count(Event event, double seconds = 0.0);
 
 }  // namespace clshade::disk_cache

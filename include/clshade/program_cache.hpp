@@ -30,6 +30,11 @@ struct ProgramCacheCounters {
   std::uint64_t stores = 0;          // entries written to the directory
   std::uint64_t store_failures = 0;  // entries that could not be written (warned once)
   std::uint64_t rejected = 0;        // entries found invalid, or binaries the driver refused
+  // Background builds (Specialise::WhenReady) done by the helper process for this process: the
+  // programs it compiled from source, and those it found in the cache already, stored by
+  // another process meanwhile (helpers for the same program build it once, one at a time).
+  std::uint64_t helper_builds = 0;
+  std::uint64_t helper_loads = 0;
   double build_seconds = 0, load_seconds = 0, store_seconds = 0;
 };
 ProgramCacheCounters program_cache_counters();
