@@ -70,6 +70,7 @@ add_library(clshade
   host/lib/dispatch.cpp
   host/lib/shade_path.cpp
   host/lib/cull_path.cpp
+  host/lib/light_lists.cpp
   host/lib/shader.cpp
   host/lib/interop.cpp
   host/lib/background.cpp

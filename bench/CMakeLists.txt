@@ -36,9 +36,9 @@ add_executable(clshade-bench
   peers/run.cpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp
   ${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp)
-# host/lib: the list-build comparison times the library's own light-list builder.
+# The library through its installed interface only (include/clshade): no private header.
 target_include_directories(clshade-bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
-  ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_SOURCE_DIR}/host/lib ${CMAKE_SOURCE_DIR}/kernels)
+  ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(clshade-bench PRIVATE CL_HPP_TARGET_OPENCL_VERSION=120
   CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_TARGET_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS)
 target_link_libraries(clshade-bench PRIVATE clshade clshade_io nlohmann_json::nlohmann_json

@@ -5,8 +5,7 @@
 #include <cmath>
 #include <vector>
 
-#include "cull.hpp"
-#include "light_model.hpp"
+#include "clshade/light_lists.hpp"
 #include "opencl_util.hpp"
 #include "timing.hpp"
 
@@ -15,39 +14,13 @@ namespace clshade::bench {
 nlohmann::ordered_json measure_list_build(Context& context, const Scene& scene,
                                           const Samples& samples, std::size_t image_width,
                                           int repetitions) {
-  constexpr unsigned kTile = 256;  // the library's default
-  // The shaded samples in the library's tile order, as its culled path copies them.
-  double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-  bool any = false;
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    if (samples.masked_out(i)) continue;
-    float p[3];
-    samples.positions.get(i, p);
-    for (int k = 0; k < 3; ++k) {
-      lo[k] = any ? std::min<double>(lo[k], p[k]) : p[k];
-      hi[k] = any ? std::max<double>(hi[k], p[k]) : p[k];
-    }
-    any = true;
-  }
-  const std::vector<std::uint32_t> order = tile_order(samples, image_width, kTile, lo, hi);
-  const std::size_t m = order.size();
-  std::vector<float> planes[6];
-  for (int a = 0; a < 6; ++a) planes[a].resize(m);
-  for (std::size_t j = 0; j < m; ++j) {
-    float p[3], n[3];
-    samples.positions.get(order[j], p);
-    samples.normals.get(order[j], n);
-    for (int k = 0; k < 3; ++k) {
-      planes[k][j] = p[k];
-      planes[3 + k][j] = n[k];
-    }
-  }
-  const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
-                           {planes[3].data(), planes[4].data(), planes[5].data()},
-                           m};
-  const LightModel model = derive_lights(scene);
-  const std::size_t tiles = (m + kTile - 1) / kTile;
-  const std::size_t light_count = model.lights.size();
+  // The library's own tiles and lists at T = 0, with its default tile size.
+  ShadeOptions options;
+  options.cull_threshold = 0.0;
+  options.image_width = image_width;
+  LightLists first = build_light_lists(scene, samples, options);
+  const std::size_t tiles = first.tiles;
+  const std::size_t light_count = scene.lights().size();
 
   ClHandles cl = cl_handles(context);
   cl::Program program =
@@ -55,37 +28,25 @@ nlohmann::ordered_json measure_list_build(Context& context, const Scene& scene,
   cl::Kernel kernel(program, "tile_range_lists");
   std::vector<cl_float> lights(4 * std::max<std::size_t>(light_count, 1));
   for (std::size_t i = 0; i < light_count; ++i) {
-    const Light& l = scene.lights()[model.lights[i].scene_index];
+    const Light& l = scene.lights()[i];
     for (int k = 0; k < 3; ++k) lights[4 * i + k] = l.position[k];
-    lights[4 * i + 3] = l.range > 0.0f ? l.range : INFINITY;
+    // A directional light reaches every tile: no range.
+    lights[4 * i + 3] = l.type != LightType::Directional && l.range > 0.0f ? l.range : INFINITY;
   }
   const cl_uint capacity = static_cast<cl_uint>(std::max<std::size_t>(light_count, 1));
 
   std::vector<double> host_s, device_s;
   std::size_t host_entries = 0, device_entries = 0;
   for (int r = 0; r < repetitions; ++r) {
-    auto t0 = std::chrono::steady_clock::now();
-    const TileLists lists = build_tile_lists(scene, model, tiled, kTile, 0.0, false);
-    host_s.push_back(seconds_since(t0));
+    const LightLists lists = r == 0 ? std::move(first) : build_light_lists(scene, samples, options);
+    host_s.push_back(lists.list_seconds);
     host_entries = 0;
     for (std::uint32_t c : lists.counts) host_entries += c;
 
     // The device: tile boxes from the host (as the host builder computes them), then the range
     // test of every pair and the per-tile counts back; the lists stay on the device.
-    t0 = std::chrono::steady_clock::now();
-    std::vector<cl_float> boxes(6 * tiles);
-    for (std::size_t t = 0; t < tiles; ++t) {
-      const std::size_t a = t * kTile, b = std::min(m, a + kTile);
-      for (int k = 0; k < 3; ++k) {
-        float l = planes[k][a], h = l;
-        for (std::size_t i = a; i < b; ++i) {
-          l = std::min(l, planes[k][i]);
-          h = std::max(h, planes[k][i]);
-        }
-        boxes[6 * t + k] = l;
-        boxes[6 * t + 3 + k] = h;
-      }
-    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<cl_float> boxes(lists.boxes.begin(), lists.boxes.end());
     std::vector<cl_uint> counts(tiles);
     cl_checked([&] {
       cl::Buffer box_buf(cl.context, CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR,

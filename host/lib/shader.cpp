@@ -168,7 +168,7 @@ ShadeStats Shader::shade(const Scene& scene, const Samples& samples, const Outpu
   check_options(options, out, n);
   Context::Impl& ctx = context_impl(context_);
   const bool want_box = options.origin_mode == OriginMode::Auto || options.cull_threshold >= 0;
-  const SampleScan scan = validate_samples(scene, samples, out, options, want_box);
+  const SampleScan scan = validate_samples(scene, samples, &out, options, want_box);
   if (n == 0) return ShadeStats{};
 
   const LightModel lights = derive_lights(scene);

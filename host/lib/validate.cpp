@@ -280,7 +280,7 @@ void check_options(const ShadeOptions& options, const Outputs& out, std::size_t 
                      " does not divide the " + std::to_string(n) + " samples");
 }
 
-SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs& out,
+SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs* out,
                             const ShadeOptions& options, bool want_box) {
   SampleScan scan;
   const std::size_t n = s.positions.count;
@@ -292,7 +292,7 @@ SampleScan validate_samples(const Scene& scene, const Samples& s, const Outputs&
     throw InputError("give either 16-bit or 32-bit material indices, not both");
   if (s.has_materials() && s.material_count != n) mismatch(n, "material indices", s.material_count);
   if (s.mask && s.mask_count != n) mismatch(n, "mask", s.mask_count);
-  check_outputs(out, n);
+  if (out) check_outputs(*out, n);
 
   const std::size_t materials = scene.materials().size();
   const std::size_t slices = std::max<std::size_t>(1, (n + kBlock - 1) / kBlock);

@@ -38,8 +38,9 @@ void check_options(const ShadeOptions& options, const Outputs& out, std::size_t 
 
 // Throws InputError for mismatched lengths, missing arrays, a material index beyond the scene's
 // table, or (under NonFinitePolicy::Reject) non-finite positions or normals, with the count and
-// the first index. Masked-out samples are never looked at.
-SampleScan validate_samples(const Scene& scene, const Samples& samples, const Outputs& out,
+// the first index. Masked-out samples are never looked at. `out` null: no outputs to check (a
+// call that only reads the samples, such as build_light_lists).
+SampleScan validate_samples(const Scene& scene, const Samples& samples, const Outputs* out,
                             const ShadeOptions& options, bool want_box);
 
 }  // namespace clshade

@@ -4,6 +4,7 @@
 
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
+#include "clshade/light_lists.hpp"
 #include "clshade/reference.hpp"
 #include "clshade/samples.hpp"
 #include "clshade/scene.hpp"
