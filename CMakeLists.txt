@@ -11,6 +11,9 @@ endif()
 
 option(CLSHADE_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(CLSHADE_BUILD_TOOLS "Build the clshade and clshade-bench tools" ${PROJECT_IS_TOP_LEVEL})
+# The bench is a tool like the CLI, with its own smoke tests; a build that only checks the
+# library (the sanitizer build, scripts/test-sanitizers.sh) can leave it out.
+option(CLSHADE_BUILD_BENCH "Build clshade-bench (with CLSHADE_BUILD_TOOLS)" ON)
 option(CLSHADE_IO "Build clshade::io: G-buffers and images on disk and the demo geometry (needs OpenImageIO)" ON)
 # The Python extension module (python/); pyproject.toml turns it on for `pip install .`.
 option(CLSHADE_BUILD_PYTHON "Build the Python module clshade._core" OFF)
@@ -146,7 +149,9 @@ if(CLSHADE_BUILD_TOOLS)
   target_link_libraries(clshade-cli PRIVATE clshade clshade_io)
   target_compile_options(clshade-cli PRIVATE -Wall -Wextra)
   install(TARGETS clshade-cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  add_subdirectory(bench)
+  if(CLSHADE_BUILD_BENCH)
+    add_subdirectory(bench)
+  endif()
 endif()
 
 # Package: find_package(clshade CONFIG REQUIRED) then link clshade::clshade; with COMPONENTS io,

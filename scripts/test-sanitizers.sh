@@ -26,13 +26,25 @@ fi
 # uninstrumented driver either way.
 # The program caches of the Release build (scripts/test.sh): the kernels are the same text, so
 # what that run compiled is not compiled again here.
+# No bench: it is measurement code around the library's public calls, and its smoke tests run in
+# the Release suite; under the sanitizers its build and its runs cost CI minutes and check
+# nothing of the library that the suite does not.
 release_build_dir=${CLSHADE_BUILD_DIR:-$repo/build}
 cmake -S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined \
+  "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" -DCLSHADE_SANITIZE=address,undefined -DCLSHADE_BUILD_BENCH=OFF \
   "-DCLSHADE_TEST_CACHE_ROOT=$release_build_dir/tests/cache"
 cmake --build "$build_dir" --parallel "$(nproc)"
 
 # The consumer tests build an outside, uninstrumented project against this instrumented
 # library, which cannot link; the Release suite (scripts/test.sh) runs them.
+# The suites parameterised by precision mode and kernel shape (one ctest entry per mode) run
+# here in three modes that between them take every host path of a call: reference_scalar
+# (double outputs, the scalar shape's staging), precise_vector_half (half conversions) and
+# fast_vector. The other modes differ only in the kernel, which runs in the uninstrumented
+# driver, so under the sanitizers they would repeat the same host code with other numbers;
+# the Release suite runs every mode.
+other_modes='reference_vector|precise_vector|precise_scalar|fast_scalar|precise_scalar_half'
+other_modes+='|fast_vector_half|fast_scalar_half|precise_vector4|[a-z_]+_generic'
 ctest --test-dir "$build_dir" --output-on-failure --no-tests=error -j "$(nproc)" \
-  -E '^(install_consumer|subdirectory_consumer)$' "$@"
+  -E "^(install_consumer|subdirectory_consumer)\$|^(AllModes|AllPrecisions|FloatModes)/[^/]+/($other_modes)\$" \
+  "$@"
