@@ -18,11 +18,19 @@ add_executable(clshade-bench
   accuracy.cpp
   timing.cpp
   report.cpp
+  report_json.cpp
+  report_csv.cpp
+  report_table.cpp
   roofline.cpp
   modes.cpp
   machine.cpp
   specialisation.cpp
+  specialisation_families.cpp
+  specialisation_measure.cpp
+  specialisation_report.cpp
+  temporary_caches.cpp
   culling.cpp
+  culling_report.cpp
   cull_compare.cpp
   list_build.cpp
   opencl_util.cpp

@@ -134,6 +134,8 @@ struct RunInfo {
   std::vector<Target> targets;
 };
 
+// The writers, one per format (report_json.cpp, report_csv.cpp), and the tables, each beside
+// its run (report_table.cpp, specialisation_report.cpp, culling_report.cpp).
 nlohmann::ordered_json to_json(const RunInfo& info, const std::vector<Result>& results);
 void print_csv(std::ostream& os, const std::vector<Result>& results);
 void print_table(std::ostream& os, const RunInfo& info, const std::vector<Result>& results);
