@@ -12,6 +12,7 @@ clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp peers/drji
 
 add_executable(clshade-bench
   main.cpp
+  targets.cpp
   options.cpp
   bench_scene.cpp
   cost_model.cpp

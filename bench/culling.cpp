@@ -1,3 +1,5 @@
+// clshade-bench --culling: the demo G-buffer's images and generated light sets, each group of
+// culled and unculled calls timed in the same rounds, and the study's targets and header.
 #include "culling.hpp"
 
 #include <algorithm>
@@ -229,59 +231,81 @@ struct Runs {
   ShadeStats last;
 };
 
-// Runs the group and returns its culled rows. Throws when a configuration fails.
-std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode,
-                              const Options& opt, Progress& progress) {
+// The group's calls: the unculled one, one per threshold, and the unculled one on the shaded
+// samples alone where the group has that baseline.
+struct GroupRuns {
+  Runs unculled;
+  std::vector<Runs> culled;
+  Runs shaded_only;
+};
+
+GroupRuns group_runs(const Group& g, const Mode& mode, const Options& opt) {
   const Image& im = *g.image;
-  const std::size_t n = im.g.samples.size();
-  const Samples samples = im.view();
-  Shader shader(context);
   ShadeOptions base;
   base.precision = mode.precision;
   base.half_storage = mode.half_storage;
   base.specialise = Specialise::Always;
   base.image_width = static_cast<std::size_t>(im.width);
   base.cull_tile_size = opt.cull_tile_size;
-  Runs unculled;
-  unculled.options = base;
-  std::vector<Runs> culled(g.thresholds.size());
-  for (std::size_t i = 0; i < culled.size(); ++i) {
-    culled[i].options = base;
-    culled[i].options.cull_threshold = g.thresholds[i];
+  GroupRuns runs;
+  runs.unculled.options = base;
+  runs.culled.resize(g.thresholds.size());
+  for (std::size_t i = 0; i < runs.culled.size(); ++i) {
+    runs.culled[i].options = base;
+    runs.culled[i].options.cull_threshold = g.thresholds[i];
   }
-  const std::string label = g.light_set + " " + std::to_string(g.light_count);
+  runs.shaded_only.options = base;
+  return runs;
+}
 
-  // Builds and first dispatches, out of the timed runs.
-  {
-    progress.step(label + ": builds");
-    const int rows = static_cast<int>(
-        std::min<std::size_t>(im.height, (kProbeSamples + im.width - 1) / im.width));
-    const Samples probe = im.rows((im.height - rows) / 2, rows);
-    std::vector<float> out(3 * probe.size());
-    Outputs o;
-    o.rgb = out;
-    shader.shade(*g.scene, probe, o, unculled.options);
-    for (const Runs& c : culled) shader.shade(*g.scene, probe, o, c.options);
-  }
+std::string group_label(const Group& g) {
+  return g.light_set + " " + std::to_string(g.light_count);
+}
 
+// Builds and first dispatches every configuration on the probe rows, out of the timed runs.
+void build_configurations(Shader& shader, const Group& g, const GroupRuns& runs,
+                          Progress& progress) {
+  const Image& im = *g.image;
+  progress.step(group_label(g) + ": builds");
+  const int rows =
+      static_cast<int>(std::min<std::size_t>(im.height, (kProbeSamples + im.width - 1) / im.width));
+  const Samples probe = im.rows((im.height - rows) / 2, rows);
+  std::vector<float> out(3 * probe.size());
+  Outputs o;
+  o.rgb = out;
+  shader.shade(*g.scene, probe, o, runs.unculled.options);
+  for (const Runs& c : runs.culled) shader.shade(*g.scene, probe, o, c.options);
+}
+
+// The image's shaded samples alone, background removed.
+SampleBuffer shaded_samples_only(const Image& im) {
   SampleBuffer shaded_only;
-  Runs shaded_only_runs;
-  shaded_only_runs.options = base;
-  if (g.shaded_only_baseline) {
-    const SampleBuffer& s = im.g.samples;
-    shaded_only.resize(im.shaded.size());
-    shaded_only.material.resize(im.shaded.size());
-    for (std::size_t k = 0; k < im.shaded.size(); ++k) {
-      const std::size_t i = im.shaded[k];
-      shaded_only.px[k] = s.px[i];
-      shaded_only.py[k] = s.py[i];
-      shaded_only.pz[k] = s.pz[i];
-      shaded_only.nx[k] = s.nx[i];
-      shaded_only.ny[k] = s.ny[i];
-      shaded_only.nz[k] = s.nz[i];
-      shaded_only.material[k] = s.material[i];
-    }
+  const SampleBuffer& s = im.g.samples;
+  shaded_only.resize(im.shaded.size());
+  shaded_only.material.resize(im.shaded.size());
+  for (std::size_t k = 0; k < im.shaded.size(); ++k) {
+    const std::size_t i = im.shaded[k];
+    shaded_only.px[k] = s.px[i];
+    shaded_only.py[k] = s.py[i];
+    shaded_only.pz[k] = s.pz[i];
+    shaded_only.nx[k] = s.nx[i];
+    shaded_only.ny[k] = s.ny[i];
+    shaded_only.nz[k] = s.nz[i];
+    shaded_only.material[k] = s.material[i];
   }
+  return shaded_only;
+}
+
+// The warm-up and timed rounds of every call; returns each threshold's culled output against
+// the unculled one on the last round.
+std::vector<CullDiff> time_group(Shader& shader, const Group& g, const Mode& mode,
+                                 const Options& opt, Progress& progress, GroupRuns& runs) {
+  const Image& im = *g.image;
+  const std::size_t n = im.g.samples.size();
+  const Samples samples = im.view();
+  const std::string label = group_label(g);
+  const SampleBuffer shaded_only =
+      g.shaded_only_baseline ? shaded_samples_only(im) : SampleBuffer{};
   std::vector<float> shaded_only_rgb(3 * shaded_only.size());
   Outputs so;
   so.rgb = shaded_only_rgb;
@@ -290,7 +314,7 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
   uo.rgb = unculled_rgb;
   co.rgb = culled_rgb;
   const double p = largest_exponent(*g.scene);
-  std::vector<CullDiff> diffs(culled.size());
+  std::vector<CullDiff> diffs(runs.culled.size());
   const int rounds = opt.warmup + opt.repetitions;
   for (int round = 0; round < rounds; ++round) {
     const bool timed = round >= opt.warmup;
@@ -305,55 +329,70 @@ std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode
       r.total.push_back(r.last.total_seconds);
       r.cull.push_back(r.last.cull_seconds);
     };
-    run(unculled, uo, "unculled", samples);
+    run(runs.unculled, uo, "unculled", samples);
     if (g.shaded_only_baseline)
-      run(shaded_only_runs, so, "unculled, shaded samples only", shaded_only.view());
-    for (std::size_t i = 0; i < culled.size(); ++i) {
-      run(culled[i], co, "T=" + std::to_string(g.thresholds[i]), samples);
+      run(runs.shaded_only, so, "unculled, shaded samples only", shaded_only.view());
+    for (std::size_t i = 0; i < runs.culled.size(); ++i) {
+      run(runs.culled[i], co, "T=" + std::to_string(g.thresholds[i]), samples);
       if (round == rounds - 1)
         diffs[i] = compare_culled(culled_rgb.data(), unculled_rgb.data(), 3 * n, g.thresholds[i],
                                   mode.precision, mode.half_storage, p, im.g.samples.mask.data());
     }
   }
+  return diffs;
+}
 
-  std::vector<Result> rows;
-  for (std::size_t i = 0; i < culled.size(); ++i) {
-    const Runs& c = culled[i];
-    Result r;
-    r.kind = "clshade";
-    r.precision = mode.name;
-    r.vector_width = c.last.vector_width;
-    r.shape = c.last.vector_width > 1 ? "vector" : "scalar";
-    r.samples_timed = n;
-    CullFigures& f = r.cull.emplace();
-    f.part = g.part;
-    f.light_set = g.light_set;
-    f.light_count = g.light_count;
-    f.image = im.size();
-    f.reached_lights_per_sample = g.reached;
-    f.threshold = g.thresholds[i];
-    f.tiles = c.last.tiles;
-    f.mean_lights = c.last.mean_lights;
-    f.bound = c.last.cull_bound;
-    f.unculled_mean_lights = unculled.last.mean_lights;
-    f.diff = diffs[i];
-    if (!c.kernel.empty()) {
-      r.kernel = Summary::of(c.kernel);
-      r.end_to_end = Summary::of(c.total);
-      f.cull_seconds = Summary::of(c.cull);
-      f.unculled_kernel = Summary::of(unculled.kernel);
-      f.unculled_end_to_end = Summary::of(unculled.total);
-      if (g.shaded_only_baseline) {
-        f.shaded_only_kernel = Summary::of(shaded_only_runs.kernel);
-        f.shaded_only_end_to_end = Summary::of(shaded_only_runs.total);
-      }
+// The row of threshold i, with the unculled figures beside it.
+Result culled_row(const Group& g, const Mode& mode, const GroupRuns& runs, std::size_t i,
+                  const CullDiff& diff) {
+  const Image& im = *g.image;
+  const Runs& c = runs.culled[i];
+  Result r;
+  r.kind = "clshade";
+  r.precision = mode.name;
+  r.vector_width = c.last.vector_width;
+  r.shape = c.last.vector_width > 1 ? "vector" : "scalar";
+  r.samples_timed = im.g.samples.size();
+  CullFigures& f = r.cull.emplace();
+  f.part = g.part;
+  f.light_set = g.light_set;
+  f.light_count = g.light_count;
+  f.image = im.size();
+  f.reached_lights_per_sample = g.reached;
+  f.threshold = g.thresholds[i];
+  f.tiles = c.last.tiles;
+  f.mean_lights = c.last.mean_lights;
+  f.bound = c.last.cull_bound;
+  f.unculled_mean_lights = runs.unculled.last.mean_lights;
+  f.diff = diff;
+  if (!c.kernel.empty()) {
+    r.kernel = Summary::of(c.kernel);
+    r.end_to_end = Summary::of(c.total);
+    f.cull_seconds = Summary::of(c.cull);
+    f.unculled_kernel = Summary::of(runs.unculled.kernel);
+    f.unculled_end_to_end = Summary::of(runs.unculled.total);
+    if (g.shaded_only_baseline) {
+      f.shaded_only_kernel = Summary::of(runs.shaded_only.kernel);
+      f.shaded_only_end_to_end = Summary::of(runs.shaded_only.total);
     }
-    r.name = "clshade " + mode.name + " " + g.part + " " + label + " T=" +
-             (f.threshold == 0.0 ? std::string("0")
-                                 : "1/" + std::to_string(std::lround(1.0 / f.threshold)));
-    derive_cull_rates(r, im.shaded.size(), g.light_count);
-    rows.push_back(std::move(r));
   }
+  r.name = "clshade " + mode.name + " " + g.part + " " + group_label(g) + " T=" +
+           (f.threshold == 0.0 ? std::string("0")
+                               : "1/" + std::to_string(std::lround(1.0 / f.threshold)));
+  derive_cull_rates(r, im.shaded.size(), g.light_count);
+  return r;
+}
+
+// Runs the group and returns its culled rows. Throws when a configuration fails.
+std::vector<Result> run_group(Context& context, const Group& g, const Mode& mode,
+                              const Options& opt, Progress& progress) {
+  Shader shader(context);
+  GroupRuns runs = group_runs(g, mode, opt);
+  build_configurations(shader, g, runs, progress);
+  const std::vector<CullDiff> diffs = time_group(shader, g, mode, opt, progress, runs);
+  std::vector<Result> rows;
+  for (std::size_t i = 0; i < runs.culled.size(); ++i)
+    rows.push_back(culled_row(g, mode, runs, i, diffs[i]));
   return rows;
 }
 
@@ -364,6 +403,181 @@ Target target(std::string name, std::string description, std::optional<double> v
   if (value)
     t.met = met_extra && (t.comparison == ">=" ? *value >= threshold : *value <= threshold);
   return t;
+}
+
+// The target's group, one unranged group per light count on the table's image, and the
+// target's lights on the table's image for comparison with the unranged rows.
+std::vector<Group> make_groups(const Options& opt, const Image& target_image,
+                               const Image& table_image, const std::vector<Light>& ranged,
+                               const Reach& reach, const Reach& table_reach) {
+  std::vector<Group> groups;
+  {
+    Group g;
+    g.part = "target";
+    g.light_set = "ranged";
+    g.light_count = opt.target_lights;
+    g.image = &target_image;
+    g.scene = std::make_unique<Scene>(demo_scene(ranged));
+    g.thresholds = {0.0};
+    g.reached = reach.mean;
+    g.shaded_only_baseline = true;
+    groups.push_back(std::move(g));
+  }
+  for (unsigned count : opt.light_counts) {
+    Group g;
+    g.part = "table";
+    g.light_set = "unranged";
+    g.light_count = count;
+    g.image = &table_image;
+    g.scene = std::make_unique<Scene>(
+        demo_scene(make_lights(count, kUnrangedTotalColour / static_cast<float>(count), 0.0f)));
+    g.thresholds = kTableThresholds;
+    groups.push_back(std::move(g));
+  }
+  {
+    Group g;
+    g.part = "table";
+    g.light_set = "ranged";
+    g.light_count = opt.target_lights;
+    g.image = &table_image;
+    g.scene = std::make_unique<Scene>(demo_scene(ranged));
+    g.thresholds = {0.0};
+    g.thresholds.insert(g.thresholds.end(), kTableThresholds.begin(), kTableThresholds.end());
+    g.reached = table_reach.mean;
+    groups.push_back(std::move(g));
+  }
+  return groups;
+}
+
+// The row of a group that failed, saying why.
+Result failed_group_row(const Group& g, const Mode& mode, const std::exception& e) {
+  Result r;
+  r.kind = "clshade";
+  r.precision = mode.name;
+  r.name = "clshade " + mode.name + " " + g.part + " " + g.light_set + " " +
+           std::to_string(g.light_count);
+  r.error = e.what();
+  CullFigures& f = r.cull.emplace();
+  f.part = g.part;
+  f.light_set = g.light_set;
+  f.light_count = g.light_count;
+  f.image = g.image->size();
+  return r;
+}
+
+// Every group's rows in order; `failed` is set when a group failed.
+std::vector<Result> run_groups(Context& context, const std::vector<Group>& groups, const Mode& mode,
+                               const Options& opt, Progress& progress, bool& failed) {
+  std::vector<Result> results;
+  for (const Group& g : groups) {
+    try {
+      std::vector<Result> rows = run_group(context, g, mode, opt, progress);
+      results.insert(results.end(), rows.begin(), rows.end());
+    } catch (const std::exception& e) {
+      failed = true;
+      std::cerr << "clshade-bench: " << g.part << " " << g.light_set << " " << g.light_count << ": "
+                << e.what() << "\n";
+      results.push_back(failed_group_row(g, mode, e));
+    }
+  }
+  return results;
+}
+
+std::vector<Target> culling_targets(const std::vector<Result>& results, const Options& opt,
+                                    const Image& target_image, const Mode& mode) {
+  std::vector<Target> targets;
+  const Result* t0 = nullptr;
+  double table_ratio = 0.0;
+  bool table_measured = false, table_ok = true;
+  for (const Result& r : results) {
+    if (!r.error.empty() || !r.cull || !r.cull->diff) continue;
+    if (r.cull->part == "target") t0 = &r;
+    if (r.cull->part != "table" || !r.cull->diff->allowance_ratio) continue;
+    table_measured = true;
+    table_ratio = std::max(table_ratio, *r.cull->diff->allowance_ratio);
+    table_ok = table_ok && r.cull->diff->over_allowance == 0 && r.cull->diff->nonfinite == 0;
+  }
+  const std::string target_what = std::to_string(opt.target_lights) + " ranged lights, " +
+                                  target_image.size() + ", " + mode.name;
+  targets.push_back(
+      target("culling_target_speedup",
+             "culled T = 0 >= 20x unculled, whole shade() calls (" + target_what + ")",
+             t0 ? t0->cull->speedup : std::nullopt, 20.0, "x", ">="));
+  const bool t0_ok = t0 && t0->cull->diff->over_allowance == 0 && t0->cull->diff->nonfinite == 0;
+  targets.push_back(target(
+      "culling_target_equal_within_precision_bound",
+      "culled T = 0 equals unculled within the " + mode.name + " bound: max |diff| / bound <= 1",
+      t0 ? t0->cull->diff->allowance_ratio : std::nullopt, 1.0, "", "<=", t0_ok));
+  targets.push_back(target("culling_table_within_allowance",
+                           "every table row within T + the " + mode.name +
+                               " bound of unculled: max |diff| / (T + bound) <= 1",
+                           table_measured ? std::optional<double>(table_ratio) : std::nullopt, 1.0,
+                           "", "<=", table_ok));
+  return targets;
+}
+
+// The header's descriptions of the scene, the lights, the rates and the errors.
+void describe_culling_study(Json& h) {
+  h["scene"] =
+      "the demo G-buffer (render_demo_gbuffer) with scenes/default.json's materials, eye, "
+      "ambient and specular model; its own lights replaced by generated ones";
+  h["lights"] =
+      "alternately point and spot lights from one seeded stream, uniform over x, z in [-8, 8] "
+      "(the demo's ground square) and y in [0.25, 3]; attenuation (1, 0, 1); spots aimed down, "
+      "tilted up to ~30 degrees, cutoff 30 to 60 degrees, integer exponent 2 to 16; colours random "
+      "in "
+      "[0.5, 1] per channel times a level: 0.4 for the ranged lights, 200 / count for the "
+      "unranged sets (the same total at every count); no light ambient";
+  h["rates"] =
+      "sample_lights_per_s = shaded samples x every light of the scene / median "
+      "ShadeStats::total_seconds (whole Shader::shade calls: tiling and light lists "
+      "included); kernel_sample_lights_per_s the same over the median kernel time; "
+      "speedup_vs_unculled the ratio of median total seconds; the unculled run of each light "
+      "set is measured once, in the same rounds, and repeated in each of its rows; the "
+      "target's unculled_shaded_only is the unculled call on the shaded samples alone "
+      "(background removed before the call), speedup_vs_unculled_shaded_only against it";
+  h["errors"] =
+      "culled against unculled on the last run's rgb: max_abs_diff_vs_unculled over every "
+      "channel (_rgb per channel); diff_allowance_ratio = max |culled - unculled| / "
+      "(cull_threshold + the mode's bound at |unculled|, docs/NUMERICS.md, p the scene's "
+      "largest exponent); no double reference (its cost grows with the light count)";
+}
+
+Json part_json(const Image& im, const std::string& description) {
+  Json p;
+  p["description"] = description;
+  p["image"] = im.size();
+  p["samples"] = im.g.samples.size();
+  p["shaded_samples"] = im.shaded.size();
+  return p;
+}
+
+Json target_part_json(const Options& opt, const Image& target_image, const Reach& reach) {
+  Json target_part = part_json(
+      target_image, std::to_string(opt.target_lights) +
+                        " point and spot lights with ranges chosen for about " +
+                        std::to_string(static_cast<int>(kCullingTargetReach)) +
+                        " lights within range of a sample; culled at T = 0 against unculled");
+  target_part["light_count"] = opt.target_lights;
+  target_part["reached_lights_per_sample"] = reach.mean;
+  target_part["reached_lights_min"] = reach.min;
+  target_part["reached_lights_max"] = reach.max;
+  target_part["reach_test_seconds"] = reach.seconds;
+  target_part["cull_thresholds"] = Json::array({0.0});
+  return target_part;
+}
+
+Json table_part_json(const Options& opt, const Image& table_image, const Reach& table_reach) {
+  Json table_part = part_json(table_image,
+                              "lights without ranges at each count against the thresholds, and "
+                              "the target's ranged lights on the same image for comparison");
+  table_part["light_counts"] = opt.light_counts;
+  table_part["cull_thresholds"] = kTableThresholds;
+  table_part["ranged_light_count"] = opt.target_lights;
+  table_part["reached_lights_per_sample"] = table_reach.mean;
+  table_part["reached_lights_min"] = table_reach.min;
+  table_part["reached_lights_max"] = table_reach.max;
+  return table_part;
 }
 
 }  // namespace
@@ -391,99 +605,14 @@ int run_culling(const Options& opt, const std::string& cmdline) {
   const Reach reach = measure_reach(ranged, target_image);
   const Reach table_reach = measure_reach(ranged, table_image);
 
-  std::vector<Group> groups;
-  {
-    Group g;
-    g.part = "target";
-    g.light_set = "ranged";
-    g.light_count = opt.target_lights;
-    g.image = &target_image;
-    g.scene = std::make_unique<Scene>(demo_scene(ranged));
-    g.thresholds = {0.0};
-    g.reached = reach.mean;
-    g.shaded_only_baseline = true;
-    groups.push_back(std::move(g));
-  }
-  for (unsigned count : opt.light_counts) {
-    Group g;
-    g.part = "table";
-    g.light_set = "unranged";
-    g.light_count = count;
-    g.image = &table_image;
-    g.scene = std::make_unique<Scene>(
-        demo_scene(make_lights(count, kUnrangedTotalColour / static_cast<float>(count), 0.0f)));
-    g.thresholds = kTableThresholds;
-    groups.push_back(std::move(g));
-  }
-  {
-    // The target's lights on the table's image, for comparison with the unranged rows.
-    Group g;
-    g.part = "table";
-    g.light_set = "ranged";
-    g.light_count = opt.target_lights;
-    g.image = &table_image;
-    g.scene = std::make_unique<Scene>(demo_scene(ranged));
-    g.thresholds = {0.0};
-    g.thresholds.insert(g.thresholds.end(), kTableThresholds.begin(), kTableThresholds.end());
-    g.reached = table_reach.mean;
-    groups.push_back(std::move(g));
-  }
-
-  std::vector<Result> results;
+  const std::vector<Group> groups =
+      make_groups(opt, target_image, table_image, ranged, reach, table_reach);
   bool failed = false;
-  for (const Group& g : groups) {
-    try {
-      std::vector<Result> rows = run_group(context, g, mode, opt, progress);
-      results.insert(results.end(), rows.begin(), rows.end());
-    } catch (const std::exception& e) {
-      failed = true;
-      std::cerr << "clshade-bench: " << g.part << " " << g.light_set << " " << g.light_count << ": "
-                << e.what() << "\n";
-      Result r;
-      r.kind = "clshade";
-      r.precision = mode.name;
-      r.name = "clshade " + mode.name + " " + g.part + " " + g.light_set + " " +
-               std::to_string(g.light_count);
-      r.error = e.what();
-      CullFigures& f = r.cull.emplace();
-      f.part = g.part;
-      f.light_set = g.light_set;
-      f.light_count = g.light_count;
-      f.image = g.image->size();
-      results.push_back(std::move(r));
-    }
-  }
+  const std::vector<Result> results = run_groups(context, groups, mode, opt, progress, failed);
   progress.finish();
 
   RunInfo info;
-  const Result* t0 = nullptr;
-  double table_ratio = 0.0;
-  bool table_measured = false, table_ok = true;
-  for (const Result& r : results) {
-    if (!r.error.empty() || !r.cull || !r.cull->diff) continue;
-    if (r.cull->part == "target") t0 = &r;
-    if (r.cull->part != "table" || !r.cull->diff->allowance_ratio) continue;
-    table_measured = true;
-    table_ratio = std::max(table_ratio, *r.cull->diff->allowance_ratio);
-    table_ok = table_ok && r.cull->diff->over_allowance == 0 && r.cull->diff->nonfinite == 0;
-  }
-  const std::string target_what = std::to_string(opt.target_lights) + " ranged lights, " +
-                                  target_image.size() + ", " + mode.name;
-  info.targets.push_back(
-      target("culling_target_speedup",
-             "culled T = 0 >= 20x unculled, whole shade() calls (" + target_what + ")",
-             t0 ? t0->cull->speedup : std::nullopt, 20.0, "x", ">="));
-  const bool t0_ok = t0 && t0->cull->diff->over_allowance == 0 && t0->cull->diff->nonfinite == 0;
-  info.targets.push_back(target(
-      "culling_target_equal_within_precision_bound",
-      "culled T = 0 equals unculled within the " + mode.name + " bound: max |diff| / bound <= 1",
-      t0 ? t0->cull->diff->allowance_ratio : std::nullopt, 1.0, "", "<=", t0_ok));
-  info.targets.push_back(target("culling_table_within_allowance",
-                                "every table row within T + the " + mode.name +
-                                    " bound of unculled: max |diff| / (T + bound) <= 1",
-                                table_measured ? std::optional<double>(table_ratio) : std::nullopt,
-                                1.0, "", "<=", table_ok));
-
+  info.targets = culling_targets(results, opt, target_image, mode);
   Json& h = info.header;
   h["tool"] = "clshade-bench";
   h["mode"] = "culling";
@@ -496,64 +625,16 @@ int run_culling(const Options& opt, const std::string& cmdline) {
   h["warmup"] = opt.warmup;
   h["modes"] = Json::array({mode.name});
   h["cull_tile_size"] = opt.cull_tile_size;
-  h["scene"] =
-      "the demo G-buffer (render_demo_gbuffer) with scenes/default.json's materials, eye, "
-      "ambient and specular model; its own lights replaced by generated ones";
-  h["lights"] =
-      "alternately point and spot lights from one seeded stream, uniform over x, z in [-8, 8] "
-      "(the demo's ground square) and y in [0.25, 3]; attenuation (1, 0, 1); spots aimed down, "
-      "tilted up to ~30 degrees, cutoff 30 to 60 degrees, integer exponent 2 to 16; colours random "
-      "in "
-      "[0.5, 1] per channel times a level: 0.4 for the ranged lights, 200 / count for the "
-      "unranged sets (the same total at every count); no light ambient";
-  h["rates"] =
-      "sample_lights_per_s = shaded samples x every light of the scene / median "
-      "ShadeStats::total_seconds (whole Shader::shade calls: tiling and light lists "
-      "included); kernel_sample_lights_per_s the same over the median kernel time; "
-      "speedup_vs_unculled the ratio of median total seconds; the unculled run of each light "
-      "set is measured once, in the same rounds, and repeated in each of its rows; the "
-      "target's unculled_shaded_only is the unculled call on the shaded samples alone "
-      "(background removed before the call), speedup_vs_unculled_shaded_only against it";
-  h["errors"] =
-      "culled against unculled on the last run's rgb: max_abs_diff_vs_unculled over every "
-      "channel (_rgb per channel); diff_allowance_ratio = max |culled - unculled| / "
-      "(cull_threshold + the mode's bound at |unculled|, docs/NUMERICS.md, p the scene's "
-      "largest exponent); no double reference (its cost grows with the light count)";
+  describe_culling_study(h);
   h["precision_bound_exponent"] = largest_exponent(*groups.front().scene);
   h["range_scale"] = range_scale;
   h["range_factor"] = Json::array({kRangeFactorLow, kRangeFactorHigh});
-  auto part_json = [&](const Image& im, const std::string& description) {
-    Json p;
-    p["description"] = description;
-    p["image"] = im.size();
-    p["samples"] = im.g.samples.size();
-    p["shaded_samples"] = im.shaded.size();
-    return p;
-  };
-  Json& target_part = h["target"] = part_json(
-      target_image, std::to_string(opt.target_lights) +
-                        " point and spot lights with ranges chosen for about " +
-                        std::to_string(static_cast<int>(kCullingTargetReach)) +
-                        " lights within range of a sample; culled at T = 0 against unculled");
-  target_part["light_count"] = opt.target_lights;
-  target_part["reached_lights_per_sample"] = reach.mean;
-  target_part["reached_lights_min"] = reach.min;
-  target_part["reached_lights_max"] = reach.max;
-  target_part["reach_test_seconds"] = reach.seconds;
-  target_part["cull_thresholds"] = Json::array({0.0});
+  h["target"] = target_part_json(opt, target_image, reach);
+  // The list build is measured after the runs, on the target's scene and image.
   h["list_build"] =
       measure_list_build(context, *groups.front().scene, target_image.view(),
                          static_cast<std::size_t>(opt.image_width), std::max(1, opt.repetitions));
-  Json& table_part = h["table"] =
-      part_json(table_image,
-                "lights without ranges at each count against the thresholds, and the "
-                "target's ranged lights on the same image for comparison");
-  table_part["light_counts"] = opt.light_counts;
-  table_part["cull_thresholds"] = kTableThresholds;
-  table_part["ranged_light_count"] = opt.target_lights;
-  table_part["reached_lights_per_sample"] = table_reach.mean;
-  table_part["reached_lights_min"] = table_reach.min;
-  table_part["reached_lights_max"] = table_reach.max;
+  h["table"] = table_part_json(opt, table_image, table_reach);
   emit_run(std::cout, info, results, opt.json, opt.csv, seconds_since(t_start), load_start,
            print_culling_table);
   return failed ? 1 : 0;
