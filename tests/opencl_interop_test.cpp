@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <random>
+#include <thread>
 
 #include "clshade/clshade.hpp"
 #include "test_support.hpp"
@@ -82,11 +84,19 @@ TEST(OpenclInterop, AdoptedQueueShadesDeviceBuffersLikeHostArrays) {
       clReleaseMemObject(m.mem);
   }
   // Every reference the Context and its programs, kernels and buffers took is given back, and
-  // none of the user's: exactly the count from before the adoption.
+  // none of the user's: exactly the count from before the adoption. The driver may release what
+  // a finished command retained on one of its own threads, a little after the command ends
+  // (PoCL under load: 14 references still held just after the Context was gone, 2 a moment
+  // later), so the count is read until it settles; a leak never does.
+  clFinish(user_queue);
   cl_uint refs = 0;
-  EXPECT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(refs), &refs, nullptr),
-            CL_SUCCESS);
-  EXPECT_EQ(refs, user_refs);
+  for (int tries = 0; tries < 500; ++tries) {
+    ASSERT_EQ(clGetContextInfo(user_ctx, CL_CONTEXT_REFERENCE_COUNT, sizeof(refs), &refs, nullptr),
+              CL_SUCCESS);
+    if (refs == user_refs) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(refs, user_refs) << "references still held 5 s after the Context was destroyed";
   clReleaseCommandQueue(user_queue);
   clReleaseContext(user_ctx);
 }
