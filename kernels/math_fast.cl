@@ -4,13 +4,20 @@
 
 #ifdef CLSHADE_HAVE_ESTIMATES
 /* The reciprocal square root keeps its Newton step: it normalises the light direction, whose
- * error a power p multiplies by p. The reciprocal (the attenuation) is the bare estimate: its
- * relative error, below 1.5 * 2^-12, reaches the output unamplified. */
+ * error a power p multiplies by p. So does the reciprocal (the attenuation), although its bare
+ * estimate (below 1.5 * 2^-12) would be within the fast bound: measured with clshade-bench on
+ * PoCL 3.1, AVX2 (AMD EPYC, Zen 3), the bench scene at p = 32 ran 0 to 16% slower than precise
+ * with the bare estimate (fast 0.81 to 0.95 G sample-lights/s against precise 0.81 to 1.07, four
+ * runs) and 0 to 9% faster with the step (0.75, 1.03 and 0.94 against 0.69, 0.97 and 0.94,
+ * three runs): the two FMAs cost less than what the compiler made of the shorter chain. */
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) {
   const realv y = rsqrt_estimate(x);
   return y * fma(-0.5f * x * y, y, 1.5f);
 }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return recip_estimate(x); }
+CLSHADE_INLINE realv clshade_recip_nr(const realv x) {
+  const realv y = recip_estimate(x);
+  return fma(y, fma(-x, y, 1.0f), y);
+}
 #else
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
 CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }

@@ -286,13 +286,13 @@ TEST_P(KernelMath, LightRsqrtRelativeErrorAcrossTheFloatRange) {
               e.max_rel, e.at);
 }
 
-// The per-light reciprocal (the attenuation). precise: the estimate and one Newton step, e^2
-// plus two roundings; fast: the bare estimate, e <= 1.5 * 2^-12 (elsewhere a division).
+// The per-light reciprocal (the attenuation), in both modes the estimate and one Newton step:
+// e^2 with e <= 1.5 * 2^-12, plus two roundings (elsewhere a division).
 TEST_P(KernelMath, LightRecipRelativeErrorAcrossTheFloatRange) {
   const std::vector<float> x = log_spaced(-37.0, 37.0, 2000000);
   const Errors e = relative_errors(x, run("test_recip_nr", x), exact_recip);
   const double est = std::ldexp(1.5, -12);
-  const double bound = fast() ? est : est * est + 2 * std::ldexp(1.0, -24);
+  const double bound = est * est + 2 * std::ldexp(1.0, -24);
   EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
   std::printf("recip_nr (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()),
               e.max_rel, e.at);
