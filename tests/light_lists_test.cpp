@@ -7,6 +7,7 @@
 #include <limits>
 #include <random>
 #include <set>
+#include <string>
 
 #include "clshade/clshade.hpp"
 #include "test_support.hpp"
@@ -42,16 +43,19 @@ TEST(LightLists, AreTheListsACulledShadeBuilds) {
   Context ctx;
   OutputBuffer out;
   out.resize(s.size());
-  for (double threshold : {0.0, 0.05}) {
-    const ShadeOptions o = culled(threshold);
-    const ShadeStats stats = Shader(ctx).shade(scene, s.view(), out.view(), o);
-    const LightLists lists = build_light_lists(scene, s.view(), o);
-    EXPECT_EQ(lists.tiles, stats.tiles) << "T = " << threshold;
-    EXPECT_EQ(lists.mean_lights, stats.mean_lights) << "T = " << threshold;
-    EXPECT_EQ(lists.max_dropped_bound, stats.cull_bound) << "T = " << threshold;
-    // The ranges leave lights out: the lists are not every light everywhere.
-    EXPECT_LT(lists.mean_lights, static_cast<double>(scene.lights().size()));
-  }
+  for (double threshold : {0.0, 0.05})
+    for (bool half : {false, true}) {
+      ShadeOptions o = culled(threshold);
+      o.half_storage = half;
+      const ShadeStats stats = Shader(ctx).shade(scene, s.view(), out.view(), o);
+      const LightLists lists = build_light_lists(scene, s.view(), o);
+      const std::string what = "T = " + std::to_string(threshold) + (half ? ", half" : "");
+      EXPECT_EQ(lists.tiles, stats.tiles) << what;
+      EXPECT_EQ(lists.mean_lights, stats.mean_lights) << what;
+      EXPECT_EQ(lists.max_dropped_bound, stats.cull_bound) << what;
+      // The ranges leave lights out: the lists are not every light everywhere.
+      EXPECT_LT(lists.mean_lights, static_cast<double>(scene.lights().size()));
+    }
 }
 
 TEST(LightLists, OrderCoversEveryShadedSampleOnceAndBoxesHoldTheirTiles) {

@@ -23,62 +23,6 @@ float through_half(float v) {
   return cl_half_to_float(cl_half_from_float(v, CL_HALF_RTE));
 }
 
-// The shaded samples in tile order, as planar copies (rebased in double when asked; rounded
-// through half with half storage, so that the tiles' boxes and cones hold what is shaded: the
-// rounding is the same the second time).
-struct TiledCopy {
-  std::vector<float> planes[6];
-  std::vector<std::uint32_t> materials;
-  TiledSamples tiled() const {
-    return TiledSamples{{planes[0].data(), planes[1].data(), planes[2].data()},
-                        {planes[3].data(), planes[4].data(), planes[5].data()},
-                        planes[0].size()};
-  }
-  Samples view() const {
-    const std::size_t m = planes[0].size();
-    Samples s;
-    s.positions = Vec3Input::planar(planes[0].data(), planes[1].data(), planes[2].data(), m);
-    s.normals = Vec3Input::planar(planes[3].data(), planes[4].data(), planes[5].data(), m);
-    if (!materials.empty()) {
-      s.material_u32 = materials.data();
-      s.material_count = m;
-    }
-    return s;
-  }
-};
-
-TiledCopy gather(const Samples& samples, const std::vector<std::uint32_t>& order, bool rebase,
-                 const std::array<double, 3>& origin, bool half_storage) {
-  const std::size_t m = order.size();
-  TiledCopy t;
-  for (auto& p : t.planes) p.resize(m);
-  if (samples.has_materials()) t.materials.resize(m);
-  const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
-  for (int a = 0; a < 2; ++a) {
-    const Vec3Input& v = *vecs[a];
-    const bool shift = a == 0 && rebase;
-    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
-      for (std::size_t j = j0; j < j1; ++j) {
-        float xyz[3];
-        v.get(order[j], xyz);
-        for (int k = 0; k < 3; ++k)
-          t.planes[3 * a + k][j] =
-              shift ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
-      }
-    });
-  }
-  if (!t.materials.empty())
-    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
-      for (std::size_t j = j0; j < j1; ++j) t.materials[j] = samples.material(order[j]);
-    });
-  if (half_storage)
-    for (auto& plane : t.planes)
-      parallel_for(plane.size(), [&](std::size_t j0, std::size_t j1) {
-        for (std::size_t j = j0; j < j1; ++j) plane[j] = through_half(plane[j]);
-      });
-  return t;
-}
-
 // Outputs in tile order: staging arrays for those the caller asked for.
 struct TiledOutputs {
   std::vector<float> staged[4];
@@ -129,6 +73,38 @@ struct TiledOutputs {
 };
 
 }  // namespace
+
+TiledCopy gather(const Samples& samples, const std::vector<std::uint32_t>& order, bool rebase,
+                 const std::array<double, 3>& origin, bool half_storage) {
+  const std::size_t m = order.size();
+  TiledCopy t;
+  for (auto& p : t.planes) p.resize(m);
+  if (samples.has_materials()) t.materials.resize(m);
+  const Vec3Input* vecs[2] = {&samples.positions, &samples.normals};
+  for (int a = 0; a < 2; ++a) {
+    const Vec3Input& v = *vecs[a];
+    const bool shift = a == 0 && rebase;
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j) {
+        float xyz[3];
+        v.get(order[j], xyz);
+        for (int k = 0; k < 3; ++k)
+          t.planes[3 * a + k][j] =
+              shift ? static_cast<float>(static_cast<double>(xyz[k]) - origin[k]) : xyz[k];
+      }
+    });
+  }
+  if (!t.materials.empty())
+    parallel_for(m, [&](std::size_t j0, std::size_t j1) {
+      for (std::size_t j = j0; j < j1; ++j) t.materials[j] = samples.material(order[j]);
+    });
+  if (half_storage)
+    for (auto& plane : t.planes)
+      parallel_for(plane.size(), [&](std::size_t j0, std::size_t j1) {
+        for (std::size_t j = j0; j < j1; ++j) plane[j] = through_half(plane[j]);
+      });
+  return t;
+}
 
 PlainResult shade_culled(const CulledCall& call, const Samples& samples_in,
                          const std::uint8_t* mask, const SampleScan& scan, bool rebase,

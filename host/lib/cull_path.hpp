@@ -4,9 +4,12 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <vector>
 
 #include "clshade/samples.hpp"
 #include "clshade/shader.hpp"
+#include "cull.hpp"
 #include "shade_path.hpp"
 #include "validate.hpp"
 
@@ -21,6 +24,34 @@ struct CulledCall {
   const LightModel& lights;
   const ShadeOptions& options;
 };
+
+// The shaded samples in tile order, as planar copies (rebased in double when asked; rounded
+// through half with half storage, so that the tiles' boxes and cones hold what is shaded: the
+// rounding is the same the second time).
+struct TiledCopy {
+  std::vector<float> planes[6];
+  std::vector<std::uint32_t> materials;
+  TiledSamples tiled() const {
+    return TiledSamples{{planes[0].data(), planes[1].data(), planes[2].data()},
+                        {planes[3].data(), planes[4].data(), planes[5].data()},
+                        planes[0].size()};
+  }
+  Samples view() const {
+    const std::size_t m = planes[0].size();
+    Samples s;
+    s.positions = Vec3Input::planar(planes[0].data(), planes[1].data(), planes[2].data(), m);
+    s.normals = Vec3Input::planar(planes[3].data(), planes[4].data(), planes[5].data(), m);
+    if (!materials.empty()) {
+      s.material_u32 = materials.data();
+      s.material_count = m;
+    }
+    return s;
+  }
+};
+
+// Gathers `order`'s samples into a TiledCopy, on every host core.
+TiledCopy gather(const Samples& samples, const std::vector<std::uint32_t>& order, bool rebase,
+                 const std::array<double, 3>& origin, bool half_storage);
 
 // Shades `samples` (validated; `mask` replaces their mask when not null) culled, into `out`.
 // Masked-out and non-finite samples are not tiled: they get 0 and a light count of 0. Fills the

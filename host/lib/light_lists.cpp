@@ -7,7 +7,7 @@
 #include <limits>
 
 #include "clshade/errors.hpp"
-#include "cull.hpp"
+#include "cull_path.hpp"
 #include "light_model.hpp"
 #include "validate.hpp"
 
@@ -45,23 +45,11 @@ LightLists build_light_lists(const Scene& scene, const Samples& given,
   out.order = tile_order(samples, options.image_width, out.tile_size, lo, hi);
   out.order_seconds = seconds_since(t0);
 
-  const std::size_t m = out.order.size();
-  std::vector<float> planes[6];
-  for (std::vector<float>& p : planes) p.resize(m);
-  for (std::size_t j = 0; j < m; ++j) {
-    float p[3], nv[3];
-    samples.positions.get(out.order[j], p);
-    samples.normals.get(out.order[j], nv);
-    for (int k = 0; k < 3; ++k) {
-      planes[k][j] = p[k];
-      planes[3 + k][j] = nv[k];
-    }
-  }
+  // The copy the culled path makes, positions as given: rounded through half with half storage,
+  // as shade() rounds them before its lists.
+  const TiledCopy copy = gather(samples, out.order, false, {0.0, 0.0, 0.0}, options.half_storage);
   t0 = std::chrono::steady_clock::now();
-  const TiledSamples tiled{{planes[0].data(), planes[1].data(), planes[2].data()},
-                           {planes[3].data(), planes[4].data(), planes[5].data()},
-                           m};
-  const TileLists lists = build_tile_lists(scene, derive_lights(scene), tiled, out.tile_size,
+  const TileLists lists = build_tile_lists(scene, derive_lights(scene), copy.tiled(), out.tile_size,
                                            options.cull_threshold, options.cull_normal_cone);
   out.list_seconds = seconds_since(t0);
 
@@ -70,10 +58,12 @@ LightLists build_light_lists(const Scene& scene, const Samples& given,
   out.mean_lights = lists.mean_lights;
   out.max_dropped_bound = lists.max_dropped_bound;
   out.boxes.resize(6 * out.tiles);
+  const std::size_t m = out.order.size();
   for (std::size_t t = 0; t < out.tiles; ++t) {
     const std::size_t a = t * out.tile_size, b = std::min(m, a + out.tile_size);
     for (int k = 0; k < 3; ++k) {
-      const auto [l, h] = std::minmax_element(planes[k].begin() + a, planes[k].begin() + b);
+      const std::vector<float>& plane = copy.planes[k];
+      const auto [l, h] = std::minmax_element(plane.begin() + a, plane.begin() + b);
       out.boxes[6 * t + k] = *l;
       out.boxes[6 * t + 3 + k] = *h;
     }

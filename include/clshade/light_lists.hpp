@@ -32,7 +32,8 @@ struct LightLists {
 
 // The tiles and lists a culled shade() of `samples` with `options` builds: the same tile order
 // (cull_tile_size, image_width) and the same lists (cull_threshold, cull_normal_cone), with the
-// positions as given (no origin is applied). Throws InputError for what shade() would reject in
+// positions as given (no origin is applied) and, with half_storage, rounded through half as the
+// shaded ones are. Throws InputError for what shade() would reject in
 // its samples and options, and when options.cull_threshold is negative (culling off).
 LightLists build_light_lists(const Scene& scene, const Samples& samples,
                              const ShadeOptions& options);
