@@ -14,7 +14,13 @@ supp=$repo/tests/sanitizers
 # Exported before the build too: test discovery runs the instrumented test binary.
 # halt_on_error: the first report ends the process with a failure, also in the tool the CLI
 # tests run. The suppressions cover only the uninstrumented OpenCL driver stack (see the file).
+# intercept_tls_get_addr=0: GCC 12's sanitizer runtime takes a dynamic TLS block that happens to
+# start 16 bytes into a page for a pre-2.25 glibc header and reads the words before it; PoCL's
+# LLVM allocates such blocks, and the leak check at exit then died in its tracer ("Tracer caught
+# signal 11") about once in eight cold runs of example_device_interop, with no leak found. With
+# the interceptor off, 0 of 30 cold runs failed.
 export ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:check_initialization_order=1:strict_init_order=1
+ASAN_OPTIONS+=:intercept_tls_get_addr=0
 export LSAN_OPTIONS=suppressions=$supp/lsan.supp:print_suppressions=0
 export UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1:suppressions=$supp/ubsan.supp
 if [[ -z ${ASAN_SYMBOLIZER_PATH:-} ]] && command -v llvm-symbolizer-14 >/dev/null 2>&1; then
