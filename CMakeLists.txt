@@ -70,6 +70,7 @@ add_library(clshade
   host/lib/pack.cpp
   host/lib/validate.cpp
   host/lib/stage.cpp
+  host/lib/half_convert.cpp
   host/lib/dispatch.cpp
   host/lib/shade_path.cpp
   host/lib/cull_path.cpp

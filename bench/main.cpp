@@ -170,9 +170,10 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
   for (Result& r : rows) {
     if (r.kind != "clshade" || r.precision != "fast" || !integer_shininess) continue;
     r.notes.push_back(
-        "at an integer shininess every mode raises x to it by the same exact repeated squaring; "
-        "fast differs from precise only in the attenuation's reciprocal (the estimate without "
-        "its Newton step), so it cannot be much faster than precise here");
+        "at an integer shininess every mode raises x to it by the same exact repeated squaring "
+        "and refines the same hardware estimates of 1/sqrt and 1/x by a Newton step (without "
+        "it, the direction's error times the exponent leaves fast's bound); fast differs from "
+        "precise only in -cl-mad-enable, so it cannot be made cheaper at this exponent");
   }
   for (const auto& [half, full] :
        {std::pair<std::string, std::string>{"precise+half", "precise"}, {"fast+half", "fast"}}) {

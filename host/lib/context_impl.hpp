@@ -61,6 +61,9 @@ struct Context::Impl {
   // Host staging arrays of a one-chunk call's float inputs (interleaved or rebased), kept
   // between calls for the same reason (stage.cpp).
   std::vector<float> staging_planes[6];
+  // The same for half storage: its six input planes and the halves read back of each output.
+  std::vector<cl_half> staging_half_planes[6];
+  std::vector<cl_half> staging_half_out[4];
   // Programs being built in the background (background.hpp); last, so that it goes first.
   std::unique_ptr<BackgroundBuilds> builds;
 };

@@ -1,27 +1,21 @@
 #include "stage.hpp"
 
-#include <CL/cl_half.h>
-
 #include <algorithm>
 #include <cstdint>
 
 #include "clshade/errors.hpp"
+#include "half_convert.hpp"
 #include "parallel.hpp"
 
 namespace clshade {
 
 namespace {
 
-cl_half to_half(float v) {
-  // Saturate instead of overflowing to infinity (docs/NUMERICS.md).
-  v = std::min(std::max(v, -65504.0f), 65504.0f);
-  return cl_half_from_float(v, CL_HALF_RTE);
-}
-
 // Samples [first, first + m) of v as three planes, an index i past `last` repeating sample
 // first + last (a padded chunk): floats into f, or halves into h when f is null, rebased on `o` in
 // double when asked. One loop per input layout, so that the usual interleaved copy (xyz
-// floats `stride` apart) compiles to plain strided loads instead of a call per sample.
+// floats `stride` apart) compiles to plain strided loads instead of a call per sample. Halves are
+// converted a block at a time (half_convert.hpp), from floats gathered on the stack.
 template <typename Load>
 void copy_planes_with(Load load, std::size_t first, std::size_t m, std::size_t last, bool rebase,
                       const std::array<double, 3>& o, float* const f[3], cl_half* const h[3]) {
@@ -36,16 +30,23 @@ void copy_planes_with(Load load, std::size_t first, std::size_t m, std::size_t l
       }
       return;
     }
-    for (std::size_t i = i0; i < i1; ++i) {
-      load(first + std::min(i, last), xyz);
-      for (int j = 0; j < 3; ++j) {
-        const float value =
-            rebase ? static_cast<float>(static_cast<double>(xyz[j]) - o[j]) : xyz[j];
-        if (f[0])
-          f[j][i] = value;
-        else
-          h[j][i] = to_half(value);
+    constexpr std::size_t kBlock = 512;
+    float block[3][kBlock];
+    for (std::size_t b = i0; b < i1; b += kBlock) {
+      const std::size_t e = std::min(i1, b + kBlock);
+      for (std::size_t i = b; i < e; ++i) {
+        load(first + std::min(i, last), xyz);
+        for (int j = 0; j < 3; ++j) {
+          const float value =
+              rebase ? static_cast<float>(static_cast<double>(xyz[j]) - o[j]) : xyz[j];
+          if (f[0])
+            f[j][i] = value;
+          else
+            block[j][i - b] = value;
+        }
       }
+      if (!f[0])
+        for (int j = 0; j < 3; ++j) floats_to_halves(block[j], h[j] + b, e - b);
     }
   });
 }
@@ -90,6 +91,7 @@ struct Stager::Chunk {
   cl::Buffer in[6], mat32_buffer, mat16_buffer, mask_buffer, out[4];
   std::vector<float> float_out[4];
   std::vector<cl_half> half_out[4];
+  const cl_half* half_back[4] = {};  // where each output's halves were read back to
   std::vector<double> double_out[4];
 };
 
@@ -147,6 +149,13 @@ float* Stager::plane(std::size_t c, int p, std::size_t m) {
   return v.data();
 }
 
+cl_half* Stager::half_array(std::size_t c, std::vector<cl_half>& own,
+                            std::vector<cl_half>& kept, std::size_t m) {
+  std::vector<cl_half>& v = (reuse_planes_ && !specs_[c].padded) ? kept : own;
+  if (v.size() < m) v.resize(m);
+  return v.data();
+}
+
 std::size_t Stager::chunk_device_size(std::size_t c) const {
   return specs_[c].padded ? plan_.config.lanes : specs_[c].count;
 }
@@ -183,25 +192,22 @@ void Stager::stage_vec3(std::size_t c, int a) {
   };
   const bool rebase = a == 0 && in_.rebase;
   const bool copy = spec.padded || !v.is_planar() || half_ || rebase || !direct_in_;
+  cl_half* h[3] = {nullptr, nullptr, nullptr};
+  if (half_)
+    for (int j = 0; j < 3; ++j)
+      h[j] = half_array(c, k.half_planes[3 * a + j], ctx_.staging_half_planes[3 * a + j], m);
   if (copy) {
     const std::array<double, 3> o = rebase ? in_.origin : std::array<double, 3>{0, 0, 0};
     float* f[3] = {nullptr, nullptr, nullptr};
-    cl_half* h[3] = {nullptr, nullptr, nullptr};
-    for (int j = 0; j < 3; ++j) {
-      if (half_) {
-        k.half_planes[3 * a + j].resize(m);
-        h[j] = k.half_planes[3 * a + j].data();
-      } else {
-        f[j] = plane(c, 3 * a + j, m);
-      }
-    }
+    if (!half_)
+      for (int j = 0; j < 3; ++j) f[j] = plane(c, 3 * a + j, m);
     copy_planes(v, first, m, last, rebase, o, f, h);
   }
   const float* src[3] = {v.x, v.y, v.z};
   for (int j = 0; j < 3; ++j) {
     const int p = 3 * a + j;
     if (half_)
-      k.in[p] = staged_input(p, k.half_planes[p].data(), m * 2);
+      k.in[p] = staged_input(p, h[j], m * 2);
     else if (!copy)
       k.in[p] = read_only(src[j] + first, m * 4, true);
     else
@@ -297,8 +303,9 @@ void Stager::read_back(std::size_t c, const cl::Event& kernel) {
         dst = k.double_out[i].data();
         bytes = 3 * m * 8;
       } else if (half_) {
-        k.half_out[i].resize(3 * m);
-        dst = k.half_out[i].data();
+        cl_half* h = half_array(c, k.half_out[i], ctx_.staging_half_out[i], 3 * m);
+        k.half_back[i] = h;
+        dst = h;
         bytes = 3 * m * 2;
       } else if (spec.padded) {
         k.float_out[i].resize(3 * m);
@@ -348,10 +355,9 @@ void Stager::finish() {
             for (std::size_t j = j0; j < j1; ++j) user[i][base + j] = static_cast<float>(d[j]);
           });
       }
-      if (!k.half_out[i].empty()) {
-        const std::vector<cl_half>& h = k.half_out[i];
+      if (const cl_half* h = k.half_back[i]) {
         parallel_for(len, [&](std::size_t j0, std::size_t j1) {
-          for (std::size_t j = j0; j < j1; ++j) user[i][base + j] = cl_half_to_float(h[j]);
+          halves_to_floats(h + j0, user[i] + base + j0, j1 - j0);
         });
       }
       if (!k.float_out[i].empty())

@@ -74,6 +74,10 @@ class Stager {
   bool reuse_planes_ = false;  // the one whole chunk stages into Context::Impl::staging_planes
   std::vector<std::unique_ptr<Chunk>> staged_;
   cl::Buffer scratch(int slot, std::size_t bytes, cl_mem_flags flags);
+  // m halves of host staging for chunk c: `kept` (the Context's, reused between calls) when the
+  // call is one whole chunk, else the chunk's own `own`.
+  cl_half* half_array(std::size_t c, std::vector<cl_half>& own, std::vector<cl_half>& kept,
+                      std::size_t m);
   float* plane(std::size_t c, int p, std::size_t m);  // chunk c's float staging array p
   cl::Buffer read_only(const void* p, std::size_t bytes, bool in_place) const;
   void stage_vec3(std::size_t c, int a);
