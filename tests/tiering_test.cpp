@@ -160,6 +160,11 @@ std::vector<int> processes_with(const std::vector<std::string>& parts) {
   return found;
 }
 
+// The helper's command line names the process it serves (--for-pid), NUL-separated in /proc.
+std::string this_process_tag() {
+  return std::string("--for-pid") + '\0' + std::to_string(::getpid()) + '\0';
+}
+
 // The helper outlives a one-shot caller such as `clshade render ... | cat`: holding the caller's
 // standard streams, it kept such a pipe open until its compile ended, and the pipe's reader
 // waited seconds for a result that was long written. Its streams must be /dev/null.
@@ -170,14 +175,13 @@ TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
   const Workload w = workload(53, 0);
   ShadeOptions o;
   o.build_nonce = std::random_device{}() | 1u;  // a cold compile: the helper runs a while
-  const std::string nonce = "-DCLSHADE_BUILD_NONCE=" + std::to_string(o.build_nonce);
   Context ctx;
   OutputBuffer out;
   out.resize(w.samples.size());
   EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
   std::vector<int> helpers;
   const auto t0 = std::chrono::steady_clock::now();
-  while ((helpers = processes_with({"clshade-builder", nonce})).empty() &&
+  while ((helpers = processes_with({"clshade-builder", this_process_tag()})).empty() &&
          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   ASSERT_FALSE(helpers.empty()) << "no clshade-builder process was seen during the build";
@@ -195,8 +199,10 @@ TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
 // Processes that meet a new feature set at the same moment (a render farm's frames, a test
 // suite) each start a helper for it. The helpers take turns on a lock by the cache entry: one
 // compiles, the others wait and then load its program, instead of compiling it once each on
-// the cores the frames need. Three Contexts stand for three processes here: each has its own
-// background builds and starts its own helper.
+// the cores the frames need. Three Contexts stand for three processes here: the Contexts of one
+// process share a helper, unless the environment a helper would inherit differs, so each
+// Context starts its background build under a CLSHADE_ variable of its own, and gets a helper
+// of its own, as three processes would.
 TEST(Tiering, HelpersForTheSameProgramCompileItOnce) {
   test::TempDir cache, driver_cache;
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
@@ -218,8 +224,10 @@ TEST(Tiering, HelpersForTheSameProgramCompileItOnce) {
   OutputBuffer out;
   out.resize(w.samples.size());
   // Every helper starts before the first can have finished a cold compile (seconds).
-  for (const Shader& s : shaders)
-    EXPECT_FALSE(s.shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  for (std::size_t k = 0; k < shaders.size(); ++k) {
+    ScopedEnv tag("CLSHADE_TEST_HELPER_TAG", std::to_string(k).c_str());
+    EXPECT_FALSE(shaders[k].shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  }
   const auto t0 = std::chrono::steady_clock::now();
   for (const Shader& s : shaders) {
     while (!s.shade(w.scene, w.samples.view(), out.view(), o).specialised) {
@@ -233,6 +241,32 @@ TEST(Tiering, HelpersForTheSameProgramCompileItOnce) {
   EXPECT_EQ(after.helper_builds - before.helper_builds, 1u)
       << "helpers compiled the same program more than once";
   EXPECT_EQ(after.helper_loads - before.helper_loads, 2u);
+  EXPECT_EQ(after.helper_starts - before.helper_starts, 3u);
+}
+
+// A process that meets one new feature set after another (a user toggling light types) sends
+// them all to the helper it started for the first: the driver's start-up, about half a second
+// of every first compile in a process on PoCL, is paid once. Two Contexts, as two parts of an
+// application would have, share it too.
+TEST(Tiering, OneHelperServesEveryNewFeatureSetOfTheProcess) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const ProgramCacheCounters before = program_cache_counters();
+  Context first, second;
+  const Shader a(first), b(second);
+  // Two scenes with different feature sets, each new to the cache (its own build nonce too).
+  for (const auto& [shader, seed] : {std::pair<const Shader*, unsigned>{&a, 61u}, {&b, 67u}}) {
+    const Workload w = workload(seed, 0);
+    ShadeOptions o;
+    o.build_nonce = std::random_device{}() | 1u;
+    const Frames f = shade_until_specialised(*shader, w.scene, w.samples, o);
+    EXPECT_FALSE(f.specialised.empty());
+  }
+  const ProgramCacheCounters after = program_cache_counters();
+  EXPECT_EQ(after.helper_builds - before.helper_builds, 2u);
+  EXPECT_EQ(after.helper_starts - before.helper_starts, 1u)
+      << "each new feature set started a helper of its own";
 }
 
 TEST(Tiering, NeverAndAlwaysDoNotDependOnTheBackground) {

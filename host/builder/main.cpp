@@ -1,22 +1,35 @@
-// clshade-builder: builds one program for a process that shades meanwhile (host/lib/background.hpp)
-// and stores it in the on-disk program cache, with its kernel's work-group function compiled by
-// a first launch, so that the process loads it in milliseconds. Run by the library, not by
-// users: it reports on the file descriptor it is given "source built" or "source cache" (found
-// in the cache, stored by another process), "launched" once the driver has compiled
-// the kernel (PoCL keeps it in its own cache then, where the caller can find it at once), then
-// "ok" once the program is in clshade's cache, or "failed: why".
+// clshade-builder: builds programs for a process that shades meanwhile (host/lib/background.hpp)
+// and stores them in the on-disk program cache, each with its kernel's work-group function
+// compiled by a first launch, so that the process loads them in milliseconds. Run by the
+// library, not by users. It serves the jobs its caller sends on descriptor 3, a socket, one per
+// line:
+//   <id> TAB <entry> TAB <options> TAB <precision> TAB <lanes> TAB <local size> NEWLINE
+// one after the other, and reports on the same socket, each line starting with the job's id and
+// a space: "source built" or "source cache" (found in the cache, stored by another process),
+// "launched" once the driver has compiled the kernel (PoCL keeps it in its own cache then,
+// where the caller can find it at once), then "ok" once the program is in clshade's cache, or
+// "failed: why". One helper serves every feature set its caller meets, so that only the first
+// pays the driver's start-up (on PoCL 3.1 about 0.6 s of a one-line kernel's first build in a
+// process, against 0.27 s for the next). It exits once the caller has closed its end and the
+// jobs it has are done, or after --idle-seconds (default 60) without a job.
 #include <fcntl.h>
+#include <poll.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
 #include <cstdlib>
 #include <cstring>
+#include <deque>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
@@ -29,9 +42,9 @@
 namespace {
 
 void report(int fd, const std::string& line) {
-  if (fd < 0) return;
   const std::string s = line + "\n";
-  ssize_t ignored = ::write(fd, s.data(), s.size());
+  // MSG_NOSIGNAL: a caller that has gone must not end the build of what it asked for.
+  ssize_t ignored = ::send(fd, s.data(), s.size(), MSG_NOSIGNAL);
   (void)ignored;
 }
 
@@ -85,35 +98,112 @@ class BuildLock {
   int fd_ = -1;
 };
 
-int run(const std::map<std::string, std::string>& a, int notify_fd) {
-  using namespace clshade;
-  try {
-    std::string what;
-    for (const auto& kv : a)
-      if (kv.first != "notify-fd") what += kv.first + '=' + kv.second + '\n';
-    const BuildLock lock(what);
-    Context context(a.at("device"));
-    Context::Impl& ctx = context_impl(context);
-    if (ctx.info.device_name != a.at("device-name"))
-      throw DeviceError("device " + a.at("device") + " is " + ctx.info.device_name + ", not " +
-                        a.at("device-name"));
-    Plan plan;
-    plan.config.precision = static_cast<Precision>(std::stoi(a.at("precision")));
-    plan.config.lanes = static_cast<unsigned>(std::stoul(a.at("lanes")));
-    plan.local_size = std::stoul(a.at("local-size"));
-    ProgramOrigin origin;
-    ProgramEntry& entry = get_program(ctx, a.at("entry"), a.at("options"), nullptr, &origin);
-    report(notify_fd, origin == ProgramOrigin::Built ? "source built" : "source cache");
-    first_launch(ctx, entry, plan);
-    report(notify_fd, "launched");
-    // Already in the cache (another process stored it meanwhile): nothing to store.
-    if (origin == ProgramOrigin::Built && !store_program(ctx, entry))
-      throw Error("the program could not be stored in the program cache");
-    report(notify_fd, "ok");
-    return 0;
-  } catch (const std::exception& e) {
-    report(notify_fd, std::string("failed: ") + e.what());
-    return 1;
+// One job of the caller's, as it sent it.
+struct Job {
+  std::string id, entry, options, precision, lanes, local_size;
+};
+
+bool parse_job(const std::string& line, Job& j) {
+  std::vector<std::string> f;
+  std::size_t b = 0;
+  for (;;) {
+    const std::size_t e = line.find('\t', b);
+    f.push_back(line.substr(b, e == std::string::npos ? std::string::npos : e - b));
+    if (e == std::string::npos) break;
+    b = e + 1;
+  }
+  if (f.size() != 6) return false;
+  j = Job{f[0], f[1], f[2], f[3], f[4], f[5]};
+  return true;
+}
+
+class Server {
+ public:
+  Server(std::string device, std::string device_name, int fd)
+      : device_(std::move(device)), device_name_(std::move(device_name)), fd_(fd) {}
+
+  void run(const Job& j) {
+    using namespace clshade;
+    try {
+      // Everything that names the build, as every helper version spells it for the lock.
+      const std::string what = "device=" + device_ + "\ndevice-name=" + device_name_ +
+                               "\nentry=" + j.entry + "\nlanes=" + j.lanes +
+                               "\nlocal-size=" + j.local_size + "\noptions=" + j.options +
+                               "\nprecision=" + j.precision + "\n";
+      const BuildLock lock(what);
+      Context::Impl& ctx = context();
+      Plan plan;
+      plan.config.precision = static_cast<Precision>(std::stoi(j.precision));
+      plan.config.lanes = static_cast<unsigned>(std::stoul(j.lanes));
+      plan.local_size = std::stoul(j.local_size);
+      ProgramOrigin origin;
+      ProgramEntry& entry = get_program(ctx, j.entry, j.options, nullptr, &origin);
+      say(j, origin == ProgramOrigin::Built ? "source built" : "source cache");
+      first_launch(ctx, entry, plan);
+      say(j, "launched");
+      // Already in the cache (another process stored it meanwhile): nothing to store.
+      if (origin == ProgramOrigin::Built && !store_program(ctx, entry))
+        throw Error("the program could not be stored in the program cache");
+      say(j, "ok");
+    } catch (const std::exception& e) {
+      say(j, std::string("failed: ") + e.what());
+    }
+  }
+
+ private:
+  // Opened at the first job, after its lock: a helper waiting on another's build holds no
+  // driver memory yet.
+  clshade::Context::Impl& context() {
+    using namespace clshade;
+    if (!context_) {
+      context_ = std::make_unique<Context>(device_);
+      if (context_impl(*context_).info.device_name != device_name_) {
+        const std::string found = context_impl(*context_).info.device_name;
+        context_.reset();
+        throw DeviceError("device " + device_ + " is " + found + ", not " + device_name_);
+      }
+    }
+    return context_impl(*context_);
+  }
+  void say(const Job& j, const std::string& what) { report(fd_, j.id + " " + what); }
+
+  std::string device_, device_name_;
+  int fd_;
+  std::unique_ptr<clshade::Context> context_;
+};
+
+// The jobs, as they come, until the caller is gone and they are done, or until it has been
+// quiet for idle_ms.
+int serve(Server& server, int fd, int idle_ms) {
+  std::string inbox;
+  std::deque<std::string> lines;
+  bool open = true;
+  for (;;) {
+    while (lines.empty() && open) {
+      pollfd p{fd, POLLIN, 0};
+      const int r = ::poll(&p, 1, idle_ms);
+      if (r == 0) return 0;
+      if (r < 0) {
+        if (errno == EINTR) continue;
+        return 1;
+      }
+      char buf[4096];
+      const ssize_t n = ::recv(fd, buf, sizeof buf, 0);
+      if (n < 0 && (errno == EINTR || errno == EAGAIN)) continue;
+      if (n <= 0) {
+        open = false;
+        break;
+      }
+      inbox.append(buf, static_cast<std::size_t>(n));
+      for (std::size_t nl; (nl = inbox.find('\n')) != std::string::npos;) {
+        lines.push_back(inbox.substr(0, nl));
+        inbox.erase(0, nl + 1);
+      }
+    }
+    if (lines.empty()) return 0;
+    Job job;
+    if (parse_job(lines.front(), job)) server.run(job);
+    lines.pop_front();
   }
 }
 
@@ -133,26 +223,25 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  for (const char* k :
-       {"device", "device-name", "entry", "options", "precision", "lanes", "local-size"}) {
+  for (const char* k : {"device", "device-name"}) {
     if (!a.count(k)) {
       std::cerr << "clshade-builder: --" << k << " is required (the library runs this tool)\n";
       return 2;
     }
   }
-  const int notify_fd = a.count("notify-fd") ? std::atoi(a["notify-fd"].c_str()) : -1;
+  const int idle_ms = 1000 * (a.count("idle-seconds") ? std::atoi(a["idle-seconds"].c_str()) : 60);
   if (detach) {
-    // The caller reaps this process at once; the build goes on in a child of init, so that the
-    // caller never has to wait for it, even when it exits first.
+    // The caller reaps this process at once; the builds go on in a child of init, so that the
+    // caller never has to wait for them, even when it exits first.
     const pid_t pid = ::fork();
     if (pid < 0) return 1;
     if (pid > 0) return 0;
     ::setsid();
   }
-  // The caller may stop listening once the kernel is launched; the store goes on regardless.
   ::signal(SIGPIPE, SIG_IGN);
   // Below the caller's priority: the build should take idle cores, not the shading's.
   if (::nice(10) == -1) {
   }
-  return run(a, notify_fd);
+  Server server(a["device"], a["device-name"], 3);
+  return serve(server, 3, idle_ms);
 }

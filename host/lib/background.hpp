@@ -4,7 +4,10 @@
 // OpenCL driver such as PoCL compiles under one process-wide lock that its kernel launches take
 // too, so a compile on a thread of this process would stall the frames it is meant to spare.
 // A thread of this process does it where no helper can run (none installed, no disk cache to
-// hand the program over through, a device the helper cannot open).
+// hand the program over through, a device the helper cannot open). The Contexts of a process
+// share one helper per executable, device and environment, which builds their jobs in turn and
+// stays for the next: on PoCL 3.1 a process's first compile costs about 0.6 s more than the
+// next one (the driver's own start-up), which a helper per job paid every time.
 //
 // CLSHADE_BUILDER chooses: unset or empty, the helper installed with the library; a path, that
 // helper; "thread", always a thread; "wait", no background builds at all (WhenReady then builds
@@ -26,6 +29,10 @@
 namespace clshade {
 
 enum class BuildMode { Process, Thread, Wait };
+
+// A running clshade-builder, shared by every Context of this process that starts background
+// builds with the same helper, device and environment (background.cpp).
+struct HelperProcess;
 
 struct BuilderSetting {
   BuildMode mode = BuildMode::Process;
@@ -67,9 +74,10 @@ class BackgroundBuilds {
     BuildJob build;
     State state = State::Queued;
     bool by_process = false;
-    int notify_fd = -1;            // a helper process's end of its pipe
-    int pid = -1;                  // the helper's launcher, reaped once it exits
-    std::string said;              // what the helper has reported so far
+    std::shared_ptr<HelperProcess> helper;  // the helper building it, when by_process
+    unsigned id = 0;                        // the job's number with that helper
+    bool resent = false;                    // sent again after a helper that had gone idle
+    std::string said;                       // what the helper has reported so far
     bool in_driver_cache = false;  // done at "launched": the driver's cache holds the program
     bool source_counted = false;   // the helper's "source ..." line is in the counters
     // A thread's result, under done_mutex_.

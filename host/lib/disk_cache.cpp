@@ -71,7 +71,7 @@ void remove_stale_temporaries(const std::string& dir) {
 }
 
 struct AtomicCounters {
-  std::atomic<std::uint64_t> n[8]{};
+  std::atomic<std::uint64_t> n[9]{};
   std::atomic<std::uint64_t> ns[3]{};  // build, load, store
 };
 
@@ -306,6 +306,7 @@ Counters counters() {
   c.rejected = a.n[static_cast<int>(Event::Rejected)];
   c.helper_builds = a.n[static_cast<int>(Event::HelperBuild)];
   c.helper_loads = a.n[static_cast<int>(Event::HelperLoad)];
+  c.helper_starts = a.n[static_cast<int>(Event::HelperStart)];
   c.build_seconds = static_cast<double>(a.ns[0]) * 1e-9;
   c.load_seconds = static_cast<double>(a.ns[1]) * 1e-9;
   c.store_seconds = static_cast<double>(a.ns[2]) * 1e-9;

@@ -99,7 +99,8 @@ enum class Event {
   StoreFailure,
   Rejected,
   HelperBuild,
-  HelperLoad
+  HelperLoad,
+  HelperStart
 };
 void count(Event event, double seconds = 0.0);
 

@@ -35,6 +35,10 @@ struct ProgramCacheCounters {
   // another process meanwhile (helpers for the same program build it once, one at a time).
   std::uint64_t helper_builds = 0;
   std::uint64_t helper_loads = 0;
+  // Helper processes started: one serves this process's background builds in turn, and stays
+  // for the next feature set until it has been idle a minute (each start costs the driver's
+  // start-up, about half a second of compile on PoCL).
+  std::uint64_t helper_starts = 0;
   double build_seconds = 0, load_seconds = 0, store_seconds = 0;
 };
 ProgramCacheCounters program_cache_counters();
