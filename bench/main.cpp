@@ -168,7 +168,15 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
   const bool integer_shininess =
       opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
   for (Result& r : rows) {
-    if (r.kind != "clshade" || r.precision != "fast" || !integer_shininess) continue;
+    if (r.kind != "clshade" || r.precision != "fast") continue;
+    if (!integer_shininess) {
+      r.notes.push_back(
+          "at a non-integer shininess fast saves the length of its exp2 and log2 polynomials, "
+          "which are the shortest that keep its bound (x^p's relative error reaches 6.4e-4 of "
+          "the 1e-3 allowed, at p = 1000.7: tests/math_test.cpp); the rest of the light's "
+          "arithmetic is precise's");
+      continue;
+    }
     r.notes.push_back(
         "at an integer shininess every mode raises x to it by the same exact repeated squaring "
         "and refines the same hardware estimates of 1/sqrt and 1/x by a Newton step (without "

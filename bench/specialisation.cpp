@@ -210,6 +210,10 @@ void add_mode_rows(Study& s, const Mode& mode, Shader& build_shader, const Refer
         if (specialised) {
           apply_builds(r, measure_builds(build_shader, s.opt.device, fs.scene, probe, o));
           r.tiering = measure_tiering(s.opt.device, fs.scene, s.samples, probe, o, dbl);
+          if (!r.tiering)
+            r.notes.push_back(
+                "Specialise::WhenReady shades this scene with the generic kernel and builds "
+                "nothing (no lights: no light loop to specialise), so it has no tiering figures");
         } else if (generic_builds) {
           apply_builds(r, *generic_builds);
         } else {

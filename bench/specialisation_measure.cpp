@@ -156,13 +156,15 @@ void apply_builds(Result& r, const BuildTimes& b) {
   r.notes.insert(r.notes.end(), b.notes.begin(), b.notes.end());
 }
 
-Result::Tiering measure_tiering(const std::string& device, const Scene& scene,
-                                const BenchSamples& samples, const Probe& probe, ShadeOptions o,
-                                bool dbl) {
+std::optional<Result::Tiering> measure_tiering(const std::string& device, const Scene& scene,
+                                               const BenchSamples& samples, const Probe& probe,
+                                               ShadeOptions o, bool dbl) {
   o.specialise = Specialise::WhenReady;
   o.build_nonce = random_nonce();
   Context fresh(device);
   Shader shader(fresh);
+  if (shader.kernel_options(scene, o).find("-DCLSHADE_SPECIALISED") == std::string::npos)
+    return std::nullopt;
   Result::Tiering t;
   t.builder = builder_name();
   const auto t0 = std::chrono::steady_clock::now();

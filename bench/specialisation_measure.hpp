@@ -76,9 +76,10 @@ void apply_builds(Result& r, const BuildTimes& b);
 // Specialise::WhenReady as a new process meets a new feature set: a fresh Context, the generic
 // programs in the disk cache (measure_builds stored them), the scene's specialised program new
 // to every cache (a build nonce). A small call first, then frames of every sample back to back
-// until the specialised kernel shades one, then a few more.
-Result::Tiering measure_tiering(const std::string& device, const Scene& scene,
-                                const BenchSamples& samples, const Probe& probe, ShadeOptions o,
-                                bool dbl);
+// until the specialised kernel shades one, then a few more. None when WhenReady keeps the scene
+// on the generic kernel (a scene without lights).
+std::optional<Result::Tiering> measure_tiering(const std::string& device, const Scene& scene,
+                                               const BenchSamples& samples, const Probe& probe,
+                                               ShadeOptions o, bool dbl);
 
 }  // namespace clshade::bench

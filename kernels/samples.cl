@@ -230,20 +230,16 @@ CLSHADE_INLINE int shade_samples(
   const int one_material = !ANY(id != (uint32v)LANE0(id));
   if (mode == MODE_PLAIN && !one_material) return 0;
 
-  /* Positions relative to the dispatch's origin (0 except for the reference precision). */
-  const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
-  const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
-  const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
-  sample_t smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
-                             TO_REALV(LOADV(nz_in + s)), &frame);
   rgbv ka, kd, ks, ke;
+  REAL shininess_one = 0;
+  realv shininess_lanes = (realv)0;
   if (mode == MODE_PLAIN || one_material) {
     const material_t m = materials[LANE0(id)];
     ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
     kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
     ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
     ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
-    smp.shininess = (realv)m.shininess;
+    shininess_one = m.shininess;
   } else {
     /* Lane by lane, in a loop kept rolled. */
     uint ids[W];
@@ -277,23 +273,35 @@ CLSHADE_INLINE int shade_samples(
     ke.r = LOADV(t[9]);
     ke.g = LOADV(t[10]);
     ke.b = LOADV(t[11]);
-    smp.shininess = LOADV(t[12]);
+    shininess_lanes = LOADV(t[12]);
   }
-  smp.power_kind = power_kind(smp.shininess, POW_CLASS);
-  smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
-  smp.shininess_u = CONVERT_UINTV(smp.shininess);
 
-  /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
-  const ulong tile_row =
-      tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
-                  : 0ul;
   sums_t acc;
   acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
-  uintv far = (uintv)0;
-  const int robust = mode == MODE_ROBUST;
-  add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
-  /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
-  if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
+  /* Without lights the sums stay 0 and the samples' geometry is never needed: the generic
+   * kernel skips it as the specialised one, whose light loop is empty, does at compile time. */
+  if (GROUP_COUNT(args) != 0u) {
+    /* Positions relative to the dispatch's origin (0 except for the reference precision). */
+    const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
+    const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
+    const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
+    sample_t smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)),
+                               TO_REALV(LOADV(ny_in + s)), TO_REALV(LOADV(nz_in + s)), &frame);
+    smp.shininess = (mode == MODE_PLAIN || one_material) ? (realv)shininess_one : shininess_lanes;
+    smp.power_kind = power_kind(smp.shininess, POW_CLASS);
+    smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
+    smp.shininess_u = CONVERT_UINTV(smp.shininess);
+
+    /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
+    const ulong tile_row = tile_starts ? ((args->tile_base + s) >> args->tile_shift) *
+                                             (ulong)(GROUP_COUNT(args) + 1u)
+                                       : 0ul;
+    uintv far = (uintv)0;
+    const int robust = mode == MODE_ROBUST;
+    add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
+    /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
+    if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
+  }
 
   const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, use_keep,
                             (args->flags & CLSHADE_FLAG_CLAMP) != 0u);

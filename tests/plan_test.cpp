@@ -112,6 +112,22 @@ TEST(Plan, MatteSceneWithOneSunHasNoSpecularAndOneGroup) {
   EXPECT_EQ(options.find("CLSHADE_LIGHT_POSITIONAL"), std::string::npos) << options;
 }
 
+// Without lights there is no light loop to specialise, and the generic kernel skips the samples'
+// geometry as the specialised one does (kernels/samples.cl): WhenReady builds nothing for such a
+// scene (a build that could never pay), Always still does what it is asked.
+TEST(Plan, WhenReadySpecialisesNoSceneWithoutLights) {
+  SceneDesc d = base_scene().desc();
+  d.lights.clear();
+  const Scene dark(d);
+  ShadeOptions o;
+  ASSERT_EQ(o.specialise, Specialise::WhenReady);
+  EXPECT_FALSE(kernel_config(test::context().device(), o, dark, derive_lights(dark)).specialised);
+  EXPECT_TRUE(kernel_config(test::context().device(), o, base_scene(),
+                            derive_lights(base_scene()))
+                  .specialised);
+  EXPECT_NE(options_of(dark).find("-DCLSHADE_SPECIALISED"), std::string::npos);  // Always
+}
+
 TEST(Plan, TheGenericKernelHasNoSceneOptions) {
   const std::string generic = options_of(base_scene(), false);
   EXPECT_EQ(generic.find("CLSHADE_SPECIALISED"), std::string::npos) << generic;

@@ -16,13 +16,14 @@ namespace {
 // Random scenes across the feature combinations: each light kind alone and mixed, every
 // attenuation form, ranges, the three specular cases, integer (one or several) and non-integer
 // shininess, one material or a table, ambient light colours or none.
-Scene combination_scene(int combo, std::mt19937& rng, int* materials) {
+Scene combination_scene(int combo, std::mt19937& rng, int* materials, bool lit) {
   const Vec3 forms[] = {{1, 0, 0}, {2, 0, 0}, {0.5f, 0.3f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}};
   const int kinds = combo % 7 + 1;  // bit 0 directional, bit 1 point, bit 2 spot
   test::SceneRecipe r;
   r.directional = (kinds & 1) ? 2 : 0;
   r.point = (kinds & 2) ? 3 : 0;
   r.spot = (kinds & 4) ? 3 : 0;
+  if (!lit) r.directional = r.point = r.spot = 0;
   r.model = (combo % 2) ? SpecularModel::Blinn : SpecularModel::Phong;
   r.materials = (combo % 3 == 0) ? 1 : 4;
   *materials = r.materials > 1 ? r.materials : 0;
@@ -49,11 +50,11 @@ struct Mode {
   bool half;
 };
 
-void expect_identical(int combo, const Mode& mode) {
+void expect_identical(int combo, const Mode& mode, bool lit = true) {
   Shader shader(test::context());
   std::mt19937 rng(52 + combo);
   int materials = 0;
-  const Scene scene = combination_scene(combo, rng, &materials);
+  const Scene scene = combination_scene(combo, rng, &materials, lit);
   // 517: the vector kernel's last work-item is short.
   SampleBuffer s = test::random_samples(rng, 517, materials);
   const std::size_t n = s.size();
@@ -81,7 +82,8 @@ void expect_identical(int combo, const Mode& mode) {
     for (std::size_t k = 0; k < 3 * n; ++k) {
       if (std::memcmp(&(*a)[k], &(*b)[k], sizeof(float)) != 0 && differ++ == 0) first = k;
     }
-    EXPECT_EQ(differ, 0u) << "combination " << combo << " " << to_string(mode.precision) << " "
+    EXPECT_EQ(differ, 0u) << "combination " << combo << (lit ? "" : " without lights") << " "
+                          << to_string(mode.precision) << " "
                           << to_string(mode.shape) << (mode.half ? " half" : "") << ": " << what
                           << " differs in " << differ << " values, first at " << first
                           << ": specialised " << (*a)[first] << ", generic " << (*b)[first];
@@ -100,6 +102,18 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsInEveryMode) {
       for (bool half : {false, true}) {
         if (half && p == Precision::Reference) continue;
         for (int combo : {5, 10}) expect_identical(combo, {p, shape, half});
+      }
+}
+
+// A scene without lights: the generic kernel skips the samples' geometry then, as the specialised
+// one does at compile time (kernels/samples.cl); the outputs (emission and the global ambient
+// light, per material) must still be the same bits.
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithoutLights) {
+  for (Precision p : {Precision::Reference, Precision::Precise, Precision::Fast})
+    for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
+      for (bool half : {false, true}) {
+        if (half && p == Precision::Reference) continue;
+        for (int combo : {0, 4}) expect_identical(combo, {p, shape, half}, false);
       }
 }
 

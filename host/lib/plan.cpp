@@ -134,6 +134,13 @@ KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, c
     if (c.precision == Precision::Reference) c.lanes = std::max(2u, c.lanes / 2);
   }
   if (options.specialise == Specialise::Never) return c;
+  // No lights, no light loop to specialise: the generic kernel then skips the samples' geometry
+  // as the specialised one does (kernels/samples.cl), and a build would not pay. Measured with
+  // clshade-bench --specialisation (1M samples, PoCL 3.1, AVX2): with the skip, generic frames
+  // of 3.44 ms against 2.90 ms specialised, so the 75 ms swap frame alone takes some 140 frames
+  // to pay back, and the build's core is taken from the frames meanwhile. WhenReady builds
+  // nothing for such a scene; Always still does.
+  if (options.specialise == Specialise::WhenReady && lights.lights.empty()) return c;
   c.specialised = true;
   c.power = power_model(scene);
   c.ambient = lights.any_ambient;

@@ -47,7 +47,8 @@ enum class OriginMode {
 enum class Specialise {
   Never,      // always the generic kernel: scenes whose feature set changes every frame
   WhenReady,  // the specialised kernel once it is built, the generic one until then; the build
-              // runs in the background and no call waits for it (the default)
+              // runs in the background and no call waits for it (the default). A scene without
+              // lights has nothing to specialise and stays on the generic kernel
   Always,     // the specialised kernel, built first if need be: a call may wait for a compile
 };
 
