@@ -230,16 +230,27 @@ CLSHADE_INLINE int shade_samples(
   const int one_material = !ANY(id != (uint32v)LANE0(id));
   if (mode == MODE_PLAIN && !one_material) return 0;
 
+  /* Without lights the sums stay 0 and the samples' geometry is never needed: the generic
+   * kernel skips it as the specialised one, whose light loop is empty, does at compile time.
+   * (The specialised kernel folds both tests below into the code without them.) */
+  const int lit = GROUP_COUNT(args) != 0u;
+  sample_t smp;
+  if (lit) {
+    /* Positions relative to the dispatch's origin (0 except for the reference precision). */
+    const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
+    const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
+    const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
+    smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
+                      TO_REALV(LOADV(nz_in + s)), &frame);
+  }
   rgbv ka, kd, ks, ke;
-  REAL shininess_one = 0;
-  realv shininess_lanes = (realv)0;
   if (mode == MODE_PLAIN || one_material) {
     const material_t m = materials[LANE0(id)];
     ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
     kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
     ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
     ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
-    shininess_one = m.shininess;
+    smp.shininess = (realv)m.shininess;
   } else {
     /* Lane by lane, in a loop kept rolled. */
     uint ids[W];
@@ -273,21 +284,11 @@ CLSHADE_INLINE int shade_samples(
     ke.r = LOADV(t[9]);
     ke.g = LOADV(t[10]);
     ke.b = LOADV(t[11]);
-    shininess_lanes = LOADV(t[12]);
+    smp.shininess = LOADV(t[12]);
   }
-
   sums_t acc;
   acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
-  /* Without lights the sums stay 0 and the samples' geometry is never needed: the generic
-   * kernel skips it as the specialised one, whose light loop is empty, does at compile time. */
-  if (GROUP_COUNT(args) != 0u) {
-    /* Positions relative to the dispatch's origin (0 except for the reference precision). */
-    const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
-    const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
-    const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
-    sample_t smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)),
-                               TO_REALV(LOADV(ny_in + s)), TO_REALV(LOADV(nz_in + s)), &frame);
-    smp.shininess = (mode == MODE_PLAIN || one_material) ? (realv)shininess_one : shininess_lanes;
+  if (lit) {
     smp.power_kind = power_kind(smp.shininess, POW_CLASS);
     smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
     smp.shininess_u = CONVERT_UINTV(smp.shininess);

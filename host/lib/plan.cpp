@@ -136,10 +136,10 @@ KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, c
   if (options.specialise == Specialise::Never) return c;
   // No lights, no light loop to specialise: the generic kernel then skips the samples' geometry
   // as the specialised one does (kernels/samples.cl), and a build would not pay. Measured with
-  // clshade-bench --specialisation (1M samples, PoCL 3.1, AVX2): with the skip, generic frames
-  // of 3.44 ms against 2.90 ms specialised, so the 75 ms swap frame alone takes some 140 frames
-  // to pay back, and the build's core is taken from the frames meanwhile. WhenReady builds
-  // nothing for such a scene; Always still does.
+  // clshade-bench --specialisation (1M samples, PoCL 3.1, AVX2): with the skip, generic calls
+  // of 3.4 to 4.0 ms against 2.9 to 3.0 ms specialised (two runs), so the 75 ms swap frame alone
+  // takes 75 to 140 frames to pay back, and the build's core is taken from the frames meanwhile.
+  // WhenReady builds nothing for such a scene; Always still does.
   if (options.specialise == Specialise::WhenReady && lights.lights.empty()) return c;
   c.specialised = true;
   c.power = power_model(scene);
