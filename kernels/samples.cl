@@ -294,9 +294,9 @@ CLSHADE_INLINE int shade_samples(
     smp.shininess_u = CONVERT_UINTV(smp.shininess);
 
     /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
-    const ulong tile_row = tile_starts ? ((args->tile_base + s) >> args->tile_shift) *
-                                             (ulong)(GROUP_COUNT(args) + 1u)
-                                       : 0ul;
+    const ulong tile_row =
+        tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
+                    : 0ul;
     uintv far = (uintv)0;
     const int robust = mode == MODE_ROBUST;
     add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);

@@ -4,9 +4,8 @@
 // the bits: a half storage result must not depend on which CPU staged it.
 #include "half_convert.hpp"
 
-#include <gtest/gtest.h>
-
 #include <CL/cl_half.h>
+#include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
@@ -76,10 +75,11 @@ TEST(HalfConvert, SpreadOfAllFloatBitPatternsMatchesTheScalarConversion) {
   // range (saturated to 65504), infinities (saturated too) and NaNs (kept NaN, payload as the
   // scalar conversion keeps it).
   std::vector<float> in;
-  for (std::uint64_t u = 0; u <= 0xffffffffull; u += 251) in.push_back(from_bits(static_cast<std::uint32_t>(u)));
-  for (const std::uint32_t u : {0x7f800000u, 0xff800000u, 0x7fc00000u, 0xffc00001u, 0x7f800001u,
-                                0x477fe000u, 0x477fefffu, 0x477ff000u, 0x00000001u, 0x80000000u,
-                                0x33000000u, 0x33000001u, 0x387fc000u})
+  for (std::uint64_t u = 0; u <= 0xffffffffull; u += 251)
+    in.push_back(from_bits(static_cast<std::uint32_t>(u)));
+  for (const std::uint32_t u :
+       {0x7f800000u, 0xff800000u, 0x7fc00000u, 0xffc00001u, 0x7f800001u, 0x477fe000u, 0x477fefffu,
+        0x477ff000u, 0x00000001u, 0x80000000u, 0x33000000u, 0x33000001u, 0x387fc000u})
     in.push_back(from_bits(u));
   in.push_back(1.0f);  // an odd count: the tail
   expect_same_halves(in);
@@ -87,9 +87,15 @@ TEST(HalfConvert, SpreadOfAllFloatBitPatternsMatchesTheScalarConversion) {
 
 TEST(HalfConvert, SaturatesInsteadOfOverflowing) {
   // The policy itself, independent of either implementation: the largest finite half.
-  const std::vector<float> in = {1e6f, -1e6f, 65520.0f, std::numeric_limits<float>::infinity(),
-                                 -std::numeric_limits<float>::infinity(), 65504.0f, 3.0f,
-                                 std::numeric_limits<float>::quiet_NaN(), 0.0f};
+  const std::vector<float> in = {1e6f,
+                                 -1e6f,
+                                 65520.0f,
+                                 std::numeric_limits<float>::infinity(),
+                                 -std::numeric_limits<float>::infinity(),
+                                 65504.0f,
+                                 3.0f,
+                                 std::numeric_limits<float>::quiet_NaN(),
+                                 0.0f};
   std::vector<cl_half> got(in.size());
   floats_to_halves(in.data(), got.data(), in.size());
   EXPECT_EQ(got[0], 0x7bff);

@@ -122,8 +122,7 @@ TEST(Plan, WhenReadySpecialisesNoSceneWithoutLights) {
   ShadeOptions o;
   ASSERT_EQ(o.specialise, Specialise::WhenReady);
   EXPECT_FALSE(kernel_config(test::context().device(), o, dark, derive_lights(dark)).specialised);
-  EXPECT_TRUE(kernel_config(test::context().device(), o, base_scene(),
-                            derive_lights(base_scene()))
+  EXPECT_TRUE(kernel_config(test::context().device(), o, base_scene(), derive_lights(base_scene()))
                   .specialised);
   EXPECT_NE(options_of(dark).find("-DCLSHADE_SPECIALISED"), std::string::npos);  // Always
 }

@@ -83,10 +83,10 @@ void expect_identical(int combo, const Mode& mode, bool lit = true) {
       if (std::memcmp(&(*a)[k], &(*b)[k], sizeof(float)) != 0 && differ++ == 0) first = k;
     }
     EXPECT_EQ(differ, 0u) << "combination " << combo << (lit ? "" : " without lights") << " "
-                          << to_string(mode.precision) << " "
-                          << to_string(mode.shape) << (mode.half ? " half" : "") << ": " << what
-                          << " differs in " << differ << " values, first at " << first
-                          << ": specialised " << (*a)[first] << ", generic " << (*b)[first];
+                          << to_string(mode.precision) << " " << to_string(mode.shape)
+                          << (mode.half ? " half" : "") << ": " << what << " differs in " << differ
+                          << " values, first at " << first << ": specialised " << (*a)[first]
+                          << ", generic " << (*b)[first];
   }
 }
 

@@ -58,8 +58,9 @@ void report(int fd, const std::string& line) {
 // only slower, never wrong.
 class BuildLock {
  public:
-  // `what`: everything that names the build (device, entry, options); taken before OpenCL
-  // opens, so that a waiting helper holds no driver memory.
+  // `what`: everything that names the build (device, entry, options). A helper's first job
+  // takes it before OpenCL opens, so that a helper waiting on another's build holds no driver
+  // memory; later jobs find OpenCL open already.
   explicit BuildLock(const std::string& what) {
     const std::string dir = clshade::disk_cache::directory();
     if (dir.empty()) return;

@@ -162,8 +162,8 @@ std::shared_ptr<HelperProcess> spawn_helper(const std::string& helper, const Dev
 }
 
 // The running helper for `identity`, or a new one; null when none can start.
-std::shared_ptr<HelperProcess> shared_helper(const std::string& identity,
-                                             const std::function<std::shared_ptr<HelperProcess>()>& spawn) {
+std::shared_ptr<HelperProcess> shared_helper(
+    const std::string& identity, const std::function<std::shared_ptr<HelperProcess>()>& spawn) {
   static std::mutex mutex;
   // Never destroyed before the Contexts that may still use it: leaked on purpose, and the
   // helpers see their sockets close when the process exits.
@@ -341,11 +341,10 @@ bool BackgroundBuilds::start_process(const std::string& key, Job& job, const std
     if (!h) return false;
     std::lock_guard<std::mutex> lock(h->mutex);
     const unsigned id = h->next_id++;
-    const std::string line = std::to_string(id) + '\t' + job.build.entry + '\t' +
-                             job.build.options + '\t' +
-                             std::to_string(static_cast<int>(plan.config.precision)) + '\t' +
-                             std::to_string(plan.config.lanes) + '\t' +
-                             std::to_string(plan.local_size) + '\n';
+    const std::string line =
+        std::to_string(id) + '\t' + job.build.entry + '\t' + job.build.options + '\t' +
+        std::to_string(static_cast<int>(plan.config.precision)) + '\t' +
+        std::to_string(plan.config.lanes) + '\t' + std::to_string(plan.local_size) + '\n';
     h->said[id];  // listened to from now on
     if (h->send(line)) {
       job.by_process = true;

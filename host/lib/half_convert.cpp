@@ -25,7 +25,7 @@ namespace {
 // vmaxps/vminps return their second operand when either is NaN, so the NaN goes second: the
 // same as the scalar clamp. Rounding: immediate 0, to nearest even, whatever MXCSR says.
 __attribute__((target("avx,f16c"))) void floats_to_halves_f16c(const float* src, cl_half* dst,
-                                                                 std::size_t n) {
+                                                               std::size_t n) {
   const __m256 lo = _mm256_set1_ps(-65504.0f), hi = _mm256_set1_ps(65504.0f);
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
@@ -37,7 +37,7 @@ __attribute__((target("avx,f16c"))) void floats_to_halves_f16c(const float* src,
 }
 
 __attribute__((target("avx,f16c"))) void halves_to_floats_f16c(const cl_half* src, float* dst,
-                                                                 std::size_t n) {
+                                                               std::size_t n) {
   std::size_t i = 0;
   for (; i + 8 <= n; i += 8) {
     const __m128i h = _mm_loadu_si128(reinterpret_cast<const __m128i*>(src + i));

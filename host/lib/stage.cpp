@@ -149,8 +149,8 @@ float* Stager::plane(std::size_t c, int p, std::size_t m) {
   return v.data();
 }
 
-cl_half* Stager::half_array(std::size_t c, std::vector<cl_half>& own,
-                            std::vector<cl_half>& kept, std::size_t m) {
+cl_half* Stager::half_array(std::size_t c, std::vector<cl_half>& own, std::vector<cl_half>& kept,
+                            std::size_t m) {
   std::vector<cl_half>& v = (reuse_planes_ && !specs_[c].padded) ? kept : own;
   if (v.size() < m) v.resize(m);
   return v.data();
