@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <cpuid.h>
 #include <immintrin.h>
 #define CLSHADE_F16C_DISPATCH 1
 #endif
@@ -46,8 +47,18 @@ __attribute__((target("avx,f16c"))) void halves_to_floats_f16c(const cl_half* sr
   for (; i < n; ++i) dst[i] = half_to_float_scalar(src[i]);
 }
 
+// CPUID leaf 1 and XGETBV, since Clang 14's __builtin_cpu_supports does not know "f16c": the
+// CPU has AVX and F16C, and the OS saves the ymm registers (XCR0 bits 1 and 2).
 bool have_f16c() {
-  static const bool yes = __builtin_cpu_supports("avx") && __builtin_cpu_supports("f16c");
+  static const bool yes = [] {
+    unsigned a = 0, b = 0, c = 0, d = 0;
+    if (!__get_cpuid(1, &a, &b, &c, &d)) return false;
+    const unsigned osxsave = 1u << 27, avx = 1u << 28, f16c = 1u << 29;
+    if ((c & (osxsave | avx | f16c)) != (osxsave | avx | f16c)) return false;
+    unsigned lo = 0, hi = 0;
+    __asm__("xgetbv" : "=a"(lo), "=d"(hi) : "c"(0));
+    return (lo & 6u) == 6u;
+  }();
   return yes;
 }
 #endif
