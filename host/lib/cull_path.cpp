@@ -1,12 +1,11 @@
 #include "cull_path.hpp"
 
-#include <CL/cl_half.h>
-
 #include <algorithm>
 #include <chrono>
 #include <limits>
 
 #include "clshade/errors.hpp"
+#include "half_convert.hpp"
 #include "parallel.hpp"
 
 namespace clshade {
@@ -18,10 +17,8 @@ bool culling_applies(const ShadeOptions& options, const LightModel& lights) {
 
 namespace {
 
-float through_half(float v) {
-  v = std::min(std::max(v, -65504.0f), 65504.0f);
-  return cl_half_to_float(cl_half_from_float(v, CL_HALF_RTE));
-}
+// What half storage makes of v: staging's own conversion (half_convert.hpp), and back.
+float through_half(float v) { return half_to_float_scalar(float_to_half_scalar(v)); }
 
 // Outputs in tile order: staging arrays for those the caller asked for.
 struct TiledOutputs {
