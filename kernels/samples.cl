@@ -178,6 +178,104 @@ CLSHADE_INLINE intv nonfinite_lanes(const IN_LANES a, const IN_LANES b, const IN
 #endif
 }
 
+/* The lanes to shade (`keep`, where `use_keep`): the mask's, less the device samples found
+ * non-finite on the device, which the general path shades as 0. Returns 0 when `mode` cannot
+ * take the work-item. */
+CLSHADE_INLINE int lane_keep(const clshade_dispatch* args, __global const IN_T* restrict px,
+                             __global const IN_T* restrict py, __global const IN_T* restrict pz,
+                             __global const IN_T* restrict nx_in,
+                             __global const IN_T* restrict ny_in,
+                             __global const IN_T* restrict nz_in,
+                             __global const uchar* restrict mask,
+                             __global const uint* restrict state, const ulong s, const int mode,
+                             intv* keep, int* use_keep) {
+  *keep = (intv)(-1);
+  *use_keep = mask != 0;
+  if (mask) {
+#if W == 1
+    *keep = mask[s] != 0;
+#else
+    *keep = CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0;
+#endif
+  }
+  if ((args->flags & CLSHADE_FLAG_ZERO_NONFINITE) && state[CLSHADE_STATE_NONFINITE] > 0u) {
+    const intv bad = nonfinite_lanes(LOADV(px + s), LOADV(py + s), LOADV(pz + s)) |
+                     nonfinite_lanes(LOADV(nx_in + s), LOADV(ny_in + s), LOADV(nz_in + s));
+    if (ANY(bad)) {
+      if (mode == MODE_PLAIN) return 0;
+      *keep = AND_NOT(*keep, bad);
+      *use_keep = 1;
+    }
+  }
+  return 1;
+}
+
+/* The material factors of a work-item's lanes: one material read once, or lane by lane. */
+typedef struct {
+  rgbv ka, kd, ks, ke;
+  realv shininess;
+} material_lanes_t;
+
+CLSHADE_INLINE material_lanes_t lane_materials(__global const material_t* restrict materials,
+                                               const uint32v id, const int one_material) {
+  material_lanes_t k;
+  if (one_material) {
+    const material_t m = materials[LANE0(id)];
+    k.ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
+    k.kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
+    k.ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
+    k.ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
+    k.shininess = (realv)m.shininess;
+    return k;
+  }
+  /* Lane by lane, in a loop kept rolled. */
+  uint ids[W];
+  STOREV(id, ids);
+  REAL t[13][W];
+  _Pragma("unroll 1") for (uint j = 0; j < W; ++j) {
+    const material_t m = materials[ids[j]];
+    t[0][j] = m.ambient_r;
+    t[1][j] = m.ambient_g;
+    t[2][j] = m.ambient_b;
+    t[3][j] = m.diffuse_r;
+    t[4][j] = m.diffuse_g;
+    t[5][j] = m.diffuse_b;
+    t[6][j] = m.specular_r;
+    t[7][j] = m.specular_g;
+    t[8][j] = m.specular_b;
+    t[9][j] = m.emission_r;
+    t[10][j] = m.emission_g;
+    t[11][j] = m.emission_b;
+    t[12][j] = m.shininess;
+  }
+  k.ka.r = LOADV(t[0]);
+  k.ka.g = LOADV(t[1]);
+  k.ka.b = LOADV(t[2]);
+  k.kd.r = LOADV(t[3]);
+  k.kd.g = LOADV(t[4]);
+  k.kd.b = LOADV(t[5]);
+  k.ks.r = LOADV(t[6]);
+  k.ks.g = LOADV(t[7]);
+  k.ks.b = LOADV(t[8]);
+  k.ke.r = LOADV(t[9]);
+  k.ke.g = LOADV(t[10]);
+  k.ke.b = LOADV(t[11]);
+  k.shininess = LOADV(t[12]);
+  return k;
+}
+
+/* The beauty and whichever separate outputs the call asked for. */
+CLSHADE_INLINE void store_outputs(__global OUT_T* restrict out_rgb,
+                                  __global OUT_T* restrict out_ambient,
+                                  __global OUT_T* restrict out_diffuse,
+                                  __global OUT_T* restrict out_specular, const ulong s,
+                                  const shaded_t* o) {
+  store_rgb(out_rgb, s, o->beauty);
+  if (out_ambient) store_rgb(out_ambient, s, o->ambient);
+  if (out_diffuse) store_rgb(out_diffuse, s, o->diffuse);
+  if (out_specular) store_rgb(out_specular, s, o->specular);
+}
+
 /* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
 CLSHADE_INLINE int shade_samples(
     const clshade_dispatch* args, const frame_t* frame_ptr, __global const IN_T* restrict px,
@@ -191,32 +289,15 @@ CLSHADE_INLINE int shade_samples(
     __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular,
     __global const uint* restrict state, const ulong s, const int mode) {
   const frame_t frame = *frame_ptr;
+  intv keep;
+  int use_keep;
+  if (!lane_keep(args, px, py, pz, nx_in, ny_in, nz_in, mask, state, s, mode, &keep, &use_keep))
+    return 0;
   /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
-  intv keep = (intv)(-1);
-  int use_keep = mask != 0;
-  if (mask) {
-#if W == 1
-    keep = mask[s] != 0;
-#else
-    keep = CLSHADE_CAT(convert_, intv)(LOADV(mask + s)) != (intv)0;
-#endif
-  }
-  /* Device samples checked on the device: non-finite ones are shaded as 0, by the general path. */
-  if ((args->flags & CLSHADE_FLAG_ZERO_NONFINITE) && state[CLSHADE_STATE_NONFINITE] > 0u) {
-    const intv bad = nonfinite_lanes(LOADV(px + s), LOADV(py + s), LOADV(pz + s)) |
-                     nonfinite_lanes(LOADV(nx_in + s), LOADV(ny_in + s), LOADV(nz_in + s));
-    if (ANY(bad)) {
-      if (mode == MODE_PLAIN) return 0;
-      keep = AND_NOT(keep, bad);
-      use_keep = 1;
-    }
-  }
   if (use_keep && !ANY(keep)) {
-    const rgbv zero = rgb_splat(0, 0, 0);
-    store_rgb(out_rgb, s, zero);
-    if (out_ambient) store_rgb(out_ambient, s, zero);
-    if (out_diffuse) store_rgb(out_diffuse, s, zero);
-    if (out_specular) store_rgb(out_specular, s, zero);
+    shaded_t zero;
+    zero.beauty = zero.ambient = zero.diffuse = zero.specular = rgb_splat(0, 0, 0);
+    store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s, &zero);
     return 1;
   }
 
@@ -243,49 +324,8 @@ CLSHADE_INLINE int shade_samples(
     smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
                       TO_REALV(LOADV(nz_in + s)), &frame);
   }
-  rgbv ka, kd, ks, ke;
-  if (mode == MODE_PLAIN || one_material) {
-    const material_t m = materials[LANE0(id)];
-    ka = rgb_splat(m.ambient_r, m.ambient_g, m.ambient_b);
-    kd = rgb_splat(m.diffuse_r, m.diffuse_g, m.diffuse_b);
-    ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
-    ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
-    smp.shininess = (realv)m.shininess;
-  } else {
-    /* Lane by lane, in a loop kept rolled. */
-    uint ids[W];
-    STOREV(id, ids);
-    REAL t[13][W];
-    _Pragma("unroll 1") for (uint j = 0; j < W; ++j) {
-      const material_t m = materials[ids[j]];
-      t[0][j] = m.ambient_r;
-      t[1][j] = m.ambient_g;
-      t[2][j] = m.ambient_b;
-      t[3][j] = m.diffuse_r;
-      t[4][j] = m.diffuse_g;
-      t[5][j] = m.diffuse_b;
-      t[6][j] = m.specular_r;
-      t[7][j] = m.specular_g;
-      t[8][j] = m.specular_b;
-      t[9][j] = m.emission_r;
-      t[10][j] = m.emission_g;
-      t[11][j] = m.emission_b;
-      t[12][j] = m.shininess;
-    }
-    ka.r = LOADV(t[0]);
-    ka.g = LOADV(t[1]);
-    ka.b = LOADV(t[2]);
-    kd.r = LOADV(t[3]);
-    kd.g = LOADV(t[4]);
-    kd.b = LOADV(t[5]);
-    ks.r = LOADV(t[6]);
-    ks.g = LOADV(t[7]);
-    ks.b = LOADV(t[8]);
-    ke.r = LOADV(t[9]);
-    ke.g = LOADV(t[10]);
-    ke.b = LOADV(t[11]);
-    smp.shininess = LOADV(t[12]);
-  }
+  const material_lanes_t k = lane_materials(materials, id, mode == MODE_PLAIN || one_material);
+  smp.shininess = k.shininess;
   sums_t acc;
   acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
   if (lit) {
@@ -304,12 +344,9 @@ CLSHADE_INLINE int shade_samples(
     if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
   }
 
-  const shaded_t o = finish(&acc, ka, kd, ks, ke, &frame, keep, use_keep,
+  const shaded_t o = finish(&acc, k.ka, k.kd, k.ks, k.ke, &frame, keep, use_keep,
                             (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
-  store_rgb(out_rgb, s, o.beauty);
-  if (out_ambient) store_rgb(out_ambient, s, o.ambient);
-  if (out_diffuse) store_rgb(out_diffuse, s, o.diffuse);
-  if (out_specular) store_rgb(out_specular, s, o.specular);
+  store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s, &o);
   return 1;
 }
 
