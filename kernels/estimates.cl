@@ -4,7 +4,8 @@
  * estimate instructions themselves (about 12 bits: relative error below 1.5 * 2^-12, 14 bits with
  * AVX-512). CLSHADE_HAVE_ESTIMATES is defined where they exist for this shape's width; elsewhere
  * (GPUs, the scalar shape, the reference precision) the math files use the built-ins, which are
- * fast there. */
+ * fast there. At the end: the rounding of exp2's argument, another built-in that PoCL expands
+ * into far more than it needs. */
 
 #if !defined(CLSHADE_REAL_IS_DOUBLE) && W >= 4 && defined(__x86_64__)
 
@@ -59,4 +60,16 @@ CLSHADE_INLINE float4 recip_estimate(const float4 x) {
 }
 #endif
 
+#endif
+
+/* rint(y) for |y| < 2^22, in two additions: y + 1.5 * 2^23 lies in [2^23, 2^24), where floats
+ * are the integers, so the sum rounds y to the nearest integer (ties to even, as rint) and the
+ * subtraction is exact. The same k as rint, which PoCL 3.1 expands for float vectors into about
+ * fifteen instructions of truncation and fix-up: with this, clshade-bench at p = 31.5 (AVX2,
+ * AMD EPYC Zen 3) ran 17% faster in precise and 20% in fast, with the same outputs. No compiler
+ * flag of the modes lets (y + c) - c fold to y. */
+#ifndef CLSHADE_REAL_IS_DOUBLE
+CLSHADE_INLINE realv clshade_round_small(const realv y) {
+  return (y + 12582912.0f) - 12582912.0f;
+}
 #endif

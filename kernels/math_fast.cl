@@ -46,7 +46,7 @@ CLSHADE_INLINE realv clshade_log2(const realv x) {
  * below 6e-5). */
 CLSHADE_INLINE realv clshade_exp2(const realv y) {
   const realv yc = fmax(y, -126.0f);
-  const realv k = rint(yc);
+  const realv k = clshade_round_small(yc);
   const realv f = yc - k;
   realv p = fma(f, 9.6181291e-03f, 5.5504109e-02f);
   p = fma(f, p, 2.4022651e-01f);

@@ -57,7 +57,7 @@ CLSHADE_INLINE realv clshade_log2(const realv x) {
  * bits. Results below 2^-126 are flushed to 0. */
 CLSHADE_INLINE realv clshade_exp2(const realv y) {
   const realv yc = fmax(y, -126.0f);
-  const realv k = rint(yc);
+  const realv k = clshade_round_small(yc);
   const realv f = yc - k;
   /* (ln 2)^n / n! for n = 7 .. 0 */
   realv p = fma(f, 1.5252734e-05f, 1.5403530e-04f);
