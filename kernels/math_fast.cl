@@ -35,31 +35,32 @@ CLSHADE_INLINE realv clshade_log2(const realv x) {
   m = big ? m * 0.5f : m;
   e = big ? e + 1 : e;
   const realv t = m - 1.0f;
-  realv q = fma(t, 0.24939061f, -0.38942562f);
-  q = fma(t, q, 0.48582341f);
-  q = fma(t, q, -0.72064451f);
-  q = fma(t, q, 1.44263934f);
+  const realv t2 = t * t;
+  const realv a0 = fma(t, -0.72064451f, 1.44263934f);
+  const realv a1 = fma(t, -0.38942562f, 0.48582341f);
+  const realv q = fma(t2, fma(t2, 0.24939061f, a1), a0);
   return fma(t, q, CONVERT_REALV(e));
 }
 
 /* 2^y for y <= 0, as in math_precise.cl with the Taylor series cut at f^4 (relative error
- * below 6e-5). */
+ * below 6e-5); both polynomials by Estrin's scheme, as there. */
 CLSHADE_INLINE realv clshade_exp2(const realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = clshade_round_small(yc);
   const realv f = yc - k;
-  realv p = fma(f, 9.6181291e-03f, 5.5504109e-02f);
-  p = fma(f, p, 2.4022651e-01f);
-  p = fma(f, p, 6.9314718e-01f);
-  p = fma(f, p, 1.0f);
+  const realv f2 = f * f;
+  const realv a0 = fma(f, 6.9314718e-01f, 1.0f);
+  const realv a1 = fma(f, 5.5504109e-02f, 2.4022651e-01f);
+  const realv p = fma(f2, fma(f2, 9.6181291e-03f, a1), a0);
   const realv scale = AS_REALV((CONVERT_INTV(k) + 127) << 23);
   return (y < -126.0f) ? ZERO : p * scale;
 }
 
 CLSHADE_INLINE realv clshade_rsqrt(const realv x) { return rsqrt(x); }
 
-/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0. */
+/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0; the tests nested as in
+ * math_precise.cl. */
 CLSHADE_INLINE realv clshade_pow01(const realv x, const realv p) {
   const realv r = clshade_exp2(p * clshade_log2(x));
-  return (p == 0.0f) ? ONE : (x == 0.0f) ? ZERO : r;
+  return (x == (REAL)0) ? ((p == (REAL)0) ? ONE : ZERO) : r;
 }

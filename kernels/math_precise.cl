@@ -44,29 +44,33 @@ CLSHADE_INLINE realv clshade_log2(const realv x) {
   e = big ? e + 1 : e;
   const realv t = (m - 1.0f) * clshade_recip_nr(m + 1.0f);
   const realv t2 = t * t;
-  /* 2/ln2 / (2k + 1) for k = 0 .. 4 */
-  realv poly = fma(t2, 0.32059889f, 0.41219858f);
-  poly = fma(t2, poly, 0.57707802f);
-  poly = fma(t2, poly, 0.96179669f);
-  poly = fma(t2, poly, 2.88539008f);
+  const realv t4 = t2 * t2;
+  /* 2/ln2 / (2k + 1) for k = 0 .. 4; the leading term added last, in one rounding */
+  const realv q = fma(t4, fma(t2, 0.32059889f, 0.41219858f), fma(t2, 0.57707802f, 0.96179669f));
+  const realv poly = fma(t2, q, 2.88539008f);
   return fma(t, poly, CONVERT_REALV(e));
 }
 
 /* 2^y for y <= 0 (the only range clshade needs): y = k + f with k = rint(y), |f| <= 1/2,
  * 2^f by its Taylor series to f^7 (truncation below 5e-9), 2^k by building the exponent
- * bits. Results below 2^-126 are flushed to 0. */
+ * bits. Results below 2^-126 are flushed to 0.
+ *
+ * Both polynomials are evaluated by Estrin's scheme (pairs of terms, then pairs of pairs), but
+ * for the leading term, added last in one rounding as by Horner's rule, which keeps Horner's
+ * accuracy: four dependent multiply-adds where Horner's rule chains seven. A light's arithmetic
+ * is one long dependency chain, and on a CPU the work-items of a work-group do not overlap
+ * enough of it. */
 CLSHADE_INLINE realv clshade_exp2(const realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = clshade_round_small(yc);
   const realv f = yc - k;
   /* (ln 2)^n / n! for n = 7 .. 0 */
-  realv p = fma(f, 1.5252734e-05f, 1.5403530e-04f);
-  p = fma(f, p, 1.3333558e-03f);
-  p = fma(f, p, 9.6181291e-03f);
-  p = fma(f, p, 5.5504109e-02f);
-  p = fma(f, p, 2.4022651e-01f);
-  p = fma(f, p, 6.9314718e-01f);
-  p = fma(f, p, 1.0f);
+  const realv f2 = f * f;
+  const realv a1 = fma(f, 2.4022651e-01f, 6.9314718e-01f);
+  const realv a2 = fma(f, 9.6181291e-03f, 5.5504109e-02f);
+  const realv a3 = fma(f, 1.5403530e-04f, 1.3333558e-03f);
+  const realv r = fma(f2 * f2, fma(f2, 1.5252734e-05f, a3), fma(f2, a2, a1));
+  const realv p = fma(f, r, 1.0f); /* 1 + f r in one rounding, as Horner's rule ends */
   const realv scale = AS_REALV((CONVERT_INTV(k) + 127) << 23);
   return (y < -126.0f) ? ZERO : p * scale;
 }
@@ -76,8 +80,11 @@ CLSHADE_INLINE realv clshade_exp2(const realv y) {
 /* The accurate reciprocal square root, for what is normalised once per sample. */
 CLSHADE_INLINE realv clshade_rsqrt(const realv x) { return rsqrt(x); }
 
-/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0 (docs/NUMERICS.md). */
+/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0 (docs/NUMERICS.md). The test of p
+ * is nested under the test of x: tested first, it is the same for every light, and the compiler
+ * kept its mask across the light loop in bytes, unpacking and repacking it for every light
+ * (about twenty instructions; 5% of precise's time at p = 31.5). */
 CLSHADE_INLINE realv clshade_pow01(const realv x, const realv p) {
   const realv r = clshade_exp2(p * clshade_log2(x));
-  return (p == (REAL)0) ? ONE : (x == (REAL)0) ? ZERO : r;
+  return (x == (REAL)0) ? ((p == (REAL)0) ? ONE : ZERO) : r;
 }
