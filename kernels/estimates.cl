@@ -4,8 +4,9 @@
  * estimate instructions themselves (about 12 bits: relative error below 1.5 * 2^-12, 14 bits with
  * AVX-512). CLSHADE_HAVE_ESTIMATES is defined where they exist for this shape's width; elsewhere
  * (GPUs, the scalar shape, the reference precision) the math files use the built-ins, which are
- * fast there. At the end: the rounding of exp2's argument, another built-in that PoCL expands
- * into far more than it needs. */
+ * fast there. At the end, two steps of the math files' exp2 and log2 done on the bits: the
+ * rounding of exp2's argument (a built-in that PoCL expands into far more than it needs) and
+ * log2's split of x into a power of two and a mantissa near 1. */
 
 #if !defined(CLSHADE_REAL_IS_DOUBLE) && W >= 4 && defined(__x86_64__)
 
@@ -71,5 +72,17 @@ CLSHADE_INLINE float4 recip_estimate(const float4 x) {
 #ifndef CLSHADE_REAL_IS_DOUBLE
 CLSHADE_INLINE realv clshade_round_small(const realv y) {
   return (y + 12582912.0f) - 12582912.0f;
+}
+
+/* x = m 2^e with m in [0.70710683, 1.41421354] (the floats nearest sqrt(1/2) and sqrt(2) from
+ * inside), for log2: subtracting the bits of the interval's lower end moves a mantissa at or
+ * above it into the next octave, so the exponent is the difference's top bits (an arithmetic
+ * shift) and the mantissa its low ones. Four integer operations in a chain three deep, where
+ * comparing the mantissa with sqrt(2) and halving it took ten; the same m and e as that for
+ * every x, 0 (m = 1, e = -127) included. */
+CLSHADE_INLINE realv clshade_split_sqrt2(const realv x, intv* e) {
+  const intv d = AS_INTV(x) - 0x3f3504f4;
+  *e = d >> 23;
+  return AS_REALV((d & 0x007fffff) + 0x3f3504f4);
 }
 #endif

@@ -28,12 +28,8 @@ CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
  * (m - 1) keeps the error relative (below 5.8e-5), so a power x^p keeps its relative error
  * below about 10 * 0.69 * 5.8e-5 wherever x^p > 2^-10, whatever p. No division. */
 CLSHADE_INLINE realv clshade_log2(const realv x) {
-  const intv bits = AS_INTV(x);
-  intv e = ((bits >> 23) & 0xff) - 127;
-  realv m = AS_REALV((bits & 0x007fffff) | 0x3f800000);
-  const intv big = m > 1.41421356f;
-  m = big ? m * 0.5f : m;
-  e = big ? e + 1 : e;
+  intv e;
+  const realv m = clshade_split_sqrt2(x, &e);
   const realv t = m - 1.0f;
   const realv t2 = t * t;
   const realv a0 = fma(t, -0.72064451f, 1.44263934f);

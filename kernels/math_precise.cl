@@ -36,12 +36,8 @@ CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
  * log2(m) = 2/ln2 atanh(t), t = (m - 1)/(m + 1), |t| <= 0.1716, by its series to t^9
  * (truncation below 1e-9). */
 CLSHADE_INLINE realv clshade_log2(const realv x) {
-  const intv bits = AS_INTV(x);
-  intv e = ((bits >> 23) & 0xff) - 127;
-  realv m = AS_REALV((bits & 0x007fffff) | 0x3f800000);
-  const intv big = m > 1.41421356f;
-  m = big ? m * 0.5f : m;
-  e = big ? e + 1 : e;
+  intv e;
+  const realv m = clshade_split_sqrt2(x, &e);
   const realv t = (m - 1.0f) * clshade_recip_nr(m + 1.0f);
   const realv t2 = t * t;
   const realv t4 = t2 * t2;
