@@ -32,19 +32,25 @@ CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
 CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
 #endif
 
-/* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), then
- * log2(m) = 2/ln2 atanh(t), t = (m - 1)/(m + 1), |t| <= 0.1716, by its series to t^9
- * (truncation below 1e-9). */
+/* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)], then
+ * log2(m) = t q(t), t = m - 1, with q a degree-8 polynomial fitted to log2(1 + t) / t for
+ * relative error (8.5e-8 with its float coefficients, before the evaluation's roundings). The
+ * factor t keeps the error relative near x = 1. No division: the series of atanh((m - 1) /
+ * (m + 1)) this replaces waited on a reciprocal and its Newton step before its first term, and
+ * the whole of log2 is on a light's dependency chain. q by Estrin's scheme, its leading term
+ * last. */
 CLSHADE_INLINE realv clshade_log2(const realv x) {
   intv e;
   const realv m = clshade_split_sqrt2(x, &e);
-  const realv t = (m - 1.0f) * clshade_recip_nr(m + 1.0f);
+  const realv t = m - 1.0f;
   const realv t2 = t * t;
   const realv t4 = t2 * t2;
-  /* 2/ln2 / (2k + 1) for k = 0 .. 4; the leading term added last, in one rounding */
-  const realv q = fma(t4, fma(t2, 0.32059889f, 0.41219858f), fma(t2, 0.57707802f, 0.96179669f));
-  const realv poly = fma(t2, q, 2.88539008f);
-  return fma(t, poly, CONVERT_REALV(e));
+  const realv r0 = fma(t2, fma(t, 2.879866362e-01f, -3.607227206e-01f),
+                       fma(t, 4.809091687e-01f, -7.213470936e-01f));
+  const realv r1 = fma(t2, fma(t, 1.317700297e-01f, -2.094813436e-01f),
+                       fma(t, 2.145772874e-01f, -2.385580242e-01f));
+  const realv q = fma(t, fma(t4, r1, r0), 1.442695022e+00f);
+  return fma(t, q, CONVERT_REALV(e));
 }
 
 /* 2^y for y <= 0 (the only range clshade needs): y = k + f with k = rint(y), |f| <= 1/2,
