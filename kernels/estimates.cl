@@ -70,9 +70,7 @@ CLSHADE_INLINE float4 recip_estimate(const float4 x) {
  * AMD EPYC Zen 3) ran 17% faster in precise and 20% in fast, with the same outputs. No compiler
  * flag of the modes lets (y + c) - c fold to y. */
 #ifndef CLSHADE_REAL_IS_DOUBLE
-CLSHADE_INLINE realv clshade_round_small(const realv y) {
-  return (y + 12582912.0f) - 12582912.0f;
-}
+CLSHADE_INLINE realv clshade_round_small(const realv y) { return (y + 12582912.0f) - 12582912.0f; }
 
 /* x = m 2^e with m in [0.70710683, 1.41421354] (the floats nearest sqrt(1/2) and sqrt(2) from
  * inside), for log2: subtracting the bits of the interval's lower end moves a mantissa at or
