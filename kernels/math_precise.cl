@@ -58,10 +58,10 @@ CLSHADE_INLINE realv clshade_log2(const realv x) {
  * bits. Results below 2^-126 are flushed to 0.
  *
  * Both polynomials are evaluated by Estrin's scheme (pairs of terms, then pairs of pairs), but
- * for the leading term, added last in one rounding as by Horner's rule, which keeps Horner's
- * accuracy: four dependent multiply-adds where Horner's rule chains seven. A light's arithmetic
- * is one long dependency chain, and on a CPU the work-items of a work-group do not overlap
- * enough of it. */
+ * for the leading term, added last in one rounding as Horner's rule ends: four dependent
+ * multiply-adds where Horner's rule chains seven, at 1.0e-7 relative error against Horner's
+ * 7.0e-8 (docs/NUMERICS.md). A light's arithmetic is one long dependency chain, and on a CPU the
+ * work-items of a work-group do not overlap enough of it. */
 CLSHADE_INLINE realv clshade_exp2(const realv y) {
   const realv yc = fmax(y, -126.0f);
   const realv k = clshade_round_small(yc);
