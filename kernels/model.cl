@@ -38,10 +38,15 @@ typedef struct {
 
 /* x^n by repeated squaring, n <= CLSHADE_POW_MAX_INTEGER the same in every lane: about
  * 2 log2(n) multiplications, exact to a few ulp. Counted by bit position, not by shifting n
- * down, so that the compiler sees the trip count and, for a compile-time n, leaves straight-line
- * code. */
+ * down, so that the trip count is known; unrolled by request, because PoCL builds programs with
+ * loop unrolling off, and Clang then marks every loop without a pragma "do not unroll", which
+ * the work-group compile obeys. Without it, whether a compile-time n became straight-line code
+ * hung on how earlier passes reshaped the loop: measured with clshade-bench on PoCL 3.1, AVX2
+ * (AMD EPYC, Zen 3), the bench scene at p = 32 ran at 0.81 to 0.96 G sample-lights/s with the
+ * loop kept against 1.06 to 1.09 unrolled, in one run of both. */
 CLSHADE_INLINE realv powi_uniform(const realv x, const uint n) {
   realv r = ONE, b = x;
+#pragma unroll
   for (uint bit = 0u; bit < 9u; ++bit) {
     if ((n >> bit) == 0u) break;
     if ((n >> bit) & 1u) r *= b;

@@ -11,11 +11,3 @@ __kernel void shade(SHADE_PARAMETERS) {
     state[CLSHADE_STATE_LIST + atomic_inc(state + CLSHADE_STATE_GENERAL)] =
         (uint)(args.tile_base / W + wi);
 }
-
-/* The general kernel rides along, never launched from this program (the general kernel a call
- * launches is always the generic program of shade_general.cl). Measured with clshade-bench on
- * PoCL 3.1, AVX2 (AMD EPYC, Zen 3): the plain kernel of a program that holds it alone shades the
- * bench scene 25 to 30% slower in precise mode (0.48 to 0.57 against 0.69 to 0.77 G
- * sample-lights/s, in one run of both); a trivial second kernel does not make up the difference.
- * Its work-group function is compiled only when a binary is stored, which the cold build pays. */
-#include "shade_general.cl"

@@ -9,15 +9,12 @@ namespace clshade {
 namespace {
 
 TEST(ProgramCache, InlinesEveryEmbeddedIncludeSoTheDriverNeedsNoFiles) {
-  // Each kernel is a program of its own: its entry file holds it and no other kernel, except
-  // that the plain program also carries the general kernel, unlaunched (kernels/shade.cl says
-  // why); shared code is compiled once (samples.cl has an include guard).
+  // Each kernel is a program of its own: its entry file holds it and no other kernel, so that a
+  // new feature set compiles only the plain kernel (a program's stored binary holds every
+  // kernel's compiled work-group function).
   const char* kernels[][2] = {{"shade.cl", "shade"},
                               {"shade_general.cl", "shade_general"},
                               {"validate_samples.cl", "validate_samples"}};
-  auto carries = [](const std::string& entry, const std::string& kernel) {
-    return entry == "shade.cl" && kernel == "shade_general";
-  };
   for (const auto& k : kernels) {
     const std::string src = kernel_source(k[0]);
     EXPECT_EQ(src.find("#include \""), std::string::npos) << k[0];
@@ -26,11 +23,9 @@ TEST(ProgramCache, InlinesEveryEmbeddedIncludeSoTheDriverNeedsNoFiles) {
     EXPECT_NE(src.find(std::string("__kernel void ") + k[1] + "("), std::string::npos) << k[0];
     for (const auto& other : kernels)
       if (other[1] != k[1])
-        EXPECT_EQ(src.find(std::string("__kernel void ") + other[1] + "(") != std::string::npos,
-                  carries(k[0], other[1]))
+        EXPECT_EQ(src.find(std::string("__kernel void ") + other[1] + "("), std::string::npos)
             << k[0] << " and " << other[1];
-    // What the kernels share is there (twice in text for shade.cl, once past the guard of
-    // samples.cl; BuildsOncePerOptionsString compiles it).
+    // What the kernels share is there.
     EXPECT_NE(src.find("int shade_samples("), std::string::npos) << k[0];
     // Line markers keep compiler messages pointing at the real files.
     EXPECT_NE(src.find("#line 1 \"model.cl\""), std::string::npos) << k[0];
