@@ -84,6 +84,9 @@ struct Result {
   std::optional<double> build_seconds_warm_disk, build_seconds_warm_disk_max;
   std::optional<double> build_seconds_warm_memory;
   std::optional<double> first_dispatch_seconds_cold, first_dispatch_seconds_warm_disk;
+  // build_seconds_cold's two steps: the build from source (clBuildProgram) and the driver's
+  // compile at the first launch, which Shader::prepare does (PrepareStats).
+  std::optional<double> build_seconds_cold_compile, build_seconds_cold_first_launch;
   // Frames (of this row's sample count) after which the kernel-time saving over the generic
   // kernel has paid for the cold build or the disk load, first dispatch included; +infinity
   // ("never" in the JSON) when the specialised kernel is not faster.

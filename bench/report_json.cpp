@@ -114,6 +114,8 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
   j["build_seconds_warm_disk_max"] = opt(r.build_seconds_warm_disk_max);
   j["build_seconds_warm_memory"] = opt(r.build_seconds_warm_memory);
   j["first_dispatch_seconds_cold"] = opt(r.first_dispatch_seconds_cold);
+  j["build_seconds_cold_compile"] = opt(r.build_seconds_cold_compile);
+  j["build_seconds_cold_first_launch"] = opt(r.build_seconds_cold_first_launch);
   j["first_dispatch_seconds_warm_disk"] = opt(r.first_dispatch_seconds_warm_disk);
   auto frames = [](const std::optional<double>& v) {
     if (v && std::isinf(*v) && *v > 0) return Json("never");

@@ -103,7 +103,10 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
   ShadeOptions cold = o;
   cold.build_nonce = random_nonce();
   const ProgramCacheCounters c0 = program_cache_counters();
-  t.cold = shader.prepare(scene, cold).seconds;
+  const PrepareStats built = shader.prepare(scene, cold);
+  t.cold = built.seconds;
+  t.cold_compile = built.build_seconds;
+  t.cold_first_launch = built.first_launch_seconds;
   if (program_cache_counters().builds == c0.builds)
     t.notes.push_back("the build_nonce build was not a build: build_seconds_cold is a cache hit");
   t.cold_first_dispatch = probe.first_dispatch_extra(shader, scene, cold);
@@ -147,6 +150,8 @@ BuildTimes measure_builds(Shader& shader, const std::string& device, const Scene
 void apply_builds(Result& r, const BuildTimes& b) {
   r.build_seconds_cold = b.cold;
   r.first_dispatch_seconds_cold = b.cold_first_dispatch;
+  r.build_seconds_cold_compile = b.cold_compile;
+  r.build_seconds_cold_first_launch = b.cold_first_launch;
   r.build_seconds_warm_disk = b.warm_disk;
   r.build_seconds_warm_disk_max = b.warm_disk_max;
   r.first_dispatch_seconds_warm_disk = b.warm_disk_first_dispatch;

@@ -61,6 +61,9 @@ class Probe {
 
 struct BuildTimes {
   double cold = 0.0, cold_first_dispatch = 0.0;
+  // The cold build's two steps (PrepareStats): the driver's build from source, and the compile
+  // the driver does at the kernel's first launch.
+  double cold_compile = 0.0, cold_first_launch = 0.0;
   double warm_disk = 0.0, warm_disk_max = 0.0, warm_disk_first_dispatch = 0.0;
   double memory = 0.0;
   std::vector<std::string> notes;
