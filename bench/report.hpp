@@ -105,6 +105,11 @@ struct Result {
     std::optional<double> generic_frame_seconds;
     double specialised_frame_seconds = 0, slowest_frame_ratio = 0, swap_frame_seconds = 0;
     std::optional<double> break_even_frames;
+    // The median and the slowest generic frame while the build ran (after the first), over the
+    // generic row's median end-to-end frame (same samples, no build running): what the build
+    // costs the frames, where slowest_frame_ratio compares frames that all shared the machine
+    // with it.
+    std::optional<double> median_frame_vs_generic_row, slowest_frame_vs_generic_row;
     std::string builder;  // CLSHADE_BUILDER: "process", "thread" or "wait"
   };
   std::optional<Tiering> tiering;

@@ -321,6 +321,14 @@ void derive_figures(std::vector<Row>& rows, const std::vector<FamilyScene>& scen
         *s.build_seconds_warm_disk + s.first_dispatch_seconds_warm_disk.value_or(0.0);
     s.break_even_frames = saving > 0 ? cold / saving : never;
     s.break_even_frames_warm_disk = saving > 0 ? disk / saving : never;
+    if (s.tiering && s.tiering->generic_frame_seconds && g->end_to_end &&
+        g->end_to_end->median > 0) {
+      Result::Tiering& t = *s.tiering;
+      const double unloaded = g->end_to_end->median;
+      t.median_frame_vs_generic_row = *t.generic_frame_seconds / unloaded;
+      t.slowest_frame_vs_generic_row =
+          t.slowest_frame_ratio * *t.generic_frame_seconds / unloaded;
+    }
   }
 }
 

@@ -135,8 +135,9 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   os << "\nwhen ready (generic kernel until the specialised one is built in the background):\n";
   const std::vector<std::string> th = {
       "scene",      "mode",     "first call ms", "to spec. s", "generic frames",
-      "generic ms", "spec. ms", "slowest x",     "swap ms",    "break-even"};
-  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 8, 10};
+      "generic ms", "spec. ms", "slowest x",     "vs idle",    "swap ms",
+      "break-even"};
+  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 8, 10};
   print_columns(os, th, tw, 2);
   os << "\n";
   for (const Result& r : results) {
@@ -151,6 +152,9 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
         t.generic_frame_seconds ? fmt("%.1f", *t.generic_frame_seconds * 1e3) : "-",
         fmt("%.1f", t.specialised_frame_seconds * 1e3),
         t.slowest_frame_ratio > 0 ? fmt("%.2f", t.slowest_frame_ratio) : "-",
+        t.median_frame_vs_generic_row ? fmt("%.2f", *t.median_frame_vs_generic_row) + "/" +
+                                            fmt("%.2f", *t.slowest_frame_vs_generic_row)
+                                      : "-",
         fmt("%.1f", t.swap_frame_seconds * 1e3),
         frames(t.break_even_frames)};
     print_columns(os, c, tw, 2);
@@ -158,8 +162,10 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   }
   os << "  first call: a 1024-sample call on a fresh Context, generic programs cached; frames:\n"
         "  the row's samples back to back, wall time; slowest x: the slowest generic frame\n"
-        "  after the first over their median; break-even: frames until the saving pays for\n"
-        "  the swap frame's extra time and the generic frames' slowdown\n";
+        "  after the first over their median; vs idle: the median/slowest of those frames\n"
+        "  over the generic row's median frame, shaded with no build running; break-even:\n"
+        "  frames until the saving pays for the swap frame's extra time and the generic\n"
+        "  frames' slowdown\n";
 }
 
 }  // namespace
