@@ -240,7 +240,13 @@ int main(int argc, char** argv) {
     ::setsid();
   }
   ::signal(SIGPIPE, SIG_IGN);
-  // Below the caller's priority: the build should take idle cores, not the shading's.
+  // Below the caller's priority within this helper's session. Where the kernel groups processes
+  // by session for scheduling (Linux's autogroup), the session started above competes with the
+  // caller's as an equal, and the build takes about one core while frames are shaded. Measured
+  // with clshade-bench --specialisation on a 2-core machine: lowering the group's priority too
+  // (/proc/self/autogroup) made frames during the build faster (1.1 to 1.9x an idle generic
+  // frame, against 1.3 to 3.2x) but the specialised kernel arrived later (1.1 to 2.6 s, against
+  // 0.7 to 2.1 s) and the tiered break-even rose from 3 to 20 frames to 16 to 63. Kept as is.
   if (::nice(10) == -1) {
   }
   Server server(a["device"], a["device-name"], 3);
