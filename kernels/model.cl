@@ -43,7 +43,7 @@ typedef struct {
  * the work-group compile obeys. Without it, whether a compile-time n became straight-line code
  * hung on how earlier passes reshaped the loop: measured with clshade-bench on PoCL 3.1, AVX2
  * (AMD EPYC, Zen 3), the bench scene at p = 32 ran at 0.81 to 0.96 G sample-lights/s with the
- * loop kept against 1.06 to 1.09 unrolled, in one run of both. */
+ * loop kept against 1.05 to 1.09 unrolled (docs/PERFORMANCE.md, 2026-12-18). */
 CLSHADE_INLINE realv powi_uniform(const realv x, const uint n) {
   realv r = ONE, b = x;
 #pragma unroll
