@@ -132,7 +132,8 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
   j["tiering_specialised_frame_seconds"] = t ? Json(t->specialised_frame_seconds) : Json(nullptr);
   j["tiering_slowest_frame_ratio"] = t ? Json(t->slowest_frame_ratio) : Json(nullptr);
   j["tiering_swap_frame_seconds"] = t ? Json(t->swap_frame_seconds) : Json(nullptr);
-  j["tiering_median_frame_vs_generic_row"] = t ? opt(t->median_frame_vs_generic_row) : Json(nullptr);
+  j["tiering_median_frame_vs_generic_row"] =
+      t ? opt(t->median_frame_vs_generic_row) : Json(nullptr);
   j["tiering_slowest_frame_vs_generic_row"] =
       t ? opt(t->slowest_frame_vs_generic_row) : Json(nullptr);
   j["break_even_frames_tiered"] = t ? frames(t->break_even_frames) : Json(nullptr);

@@ -326,8 +326,7 @@ void derive_figures(std::vector<Row>& rows, const std::vector<FamilyScene>& scen
       Result::Tiering& t = *s.tiering;
       const double unloaded = g->end_to_end->median;
       t.median_frame_vs_generic_row = *t.generic_frame_seconds / unloaded;
-      t.slowest_frame_vs_generic_row =
-          t.slowest_frame_ratio * *t.generic_frame_seconds / unloaded;
+      t.slowest_frame_vs_generic_row = t.slowest_frame_ratio * *t.generic_frame_seconds / unloaded;
     }
   }
 }

@@ -134,9 +134,8 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   if (!any_tiering) return;
   os << "\nwhen ready (generic kernel until the specialised one is built in the background):\n";
   const std::vector<std::string> th = {
-      "scene",      "mode",     "first call ms", "to spec. s", "generic frames",
-      "generic ms", "spec. ms", "slowest x",     "vs idle",    "swap ms",
-      "break-even"};
+      "scene",    "mode",      "first call ms", "to spec. s", "generic frames", "generic ms",
+      "spec. ms", "slowest x", "vs idle",       "swap ms",    "break-even"};
   const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 8, 10};
   print_columns(os, th, tw, 2);
   os << "\n";
