@@ -101,6 +101,18 @@ CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const
 #define POW_CLASS CLSHADE_POW
 #define AMBIENT_OF(flags) CLSHADE_AMBIENT
 #define GROUP_COUNT(args) CLSHADE_GROUP_COUNT
+/* A kernel of one light group whose power is the squarings of one integer (or that has no
+ * specular term) takes its lights two to an iteration: two lights' dependency chains side by
+ * side, which the compiler's scheduler interleaves (the same lights in the same order, so the
+ * same sums). Measured with clshade-bench on PoCL 3.1, AVX2 (AMD EPYC, Zen 3), in alternating
+ * runs: 4% faster at p = 32 (and 5% at p = 31.5), for a work-group compile at the first launch
+ * about 0.1 s longer. Not elsewhere, because the compile grows with the loop: 0.2 s or more at
+ * p = 31.5, whose exp2 and log2 double too, and 0.8 to 1.4 s for the default scene's three
+ * groups. */
+#if CLSHADE_GROUP_COUNT == 1 && \
+    (CLSHADE_POW == CLSHADE_POW_UNIFORM || CLSHADE_SPEC == CLSHADE_SPEC_NONE)
+#define CLSHADE_LIGHT_LOOP_UNROLL _Pragma("unroll 2")
+#endif
 #else
 #define SPEC_OF(flags)                                        \
   (((flags)&CLSHADE_FLAG_SPECULAR) == 0u ? CLSHADE_SPEC_NONE  \
@@ -109,6 +121,9 @@ CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const
 #define POW_CLASS CLSHADE_POW_ANY
 #define AMBIENT_OF(flags) (((flags)&CLSHADE_FLAG_AMBIENT) != 0u)
 #define GROUP_COUNT(args) ((args)->group_count)
+#endif
+#ifndef CLSHADE_LIGHT_LOOP_UNROLL
+#define CLSHADE_LIGHT_LOOP_UNROLL
 #endif
 
 /* Every light, group by group in packing order; with culling (tile_starts) only the tile's
@@ -128,7 +143,7 @@ CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
   {                                                                                              \
     const uint begin = culled ? tile_starts[tile_row + (g)] : a->group_start[g];                 \
     const uint end = culled ? tile_starts[tile_row + (g) + 1u] : a->group_start[(g) + 1u];       \
-    for (uint k = begin; k < end; ++k) {                                                         \
+    CLSHADE_LIGHT_LOOP_UNROLL for (uint k = begin; k < end; ++k) {                               \
       const uint li = culled ? tile_lights[k] : k;                                               \
       add_light(lights + li, (kind), (form), (cone), (ranged), spec, POW_CLASS, ambient, 0, smp, \
                 acc, far);                                                                       \
