@@ -105,10 +105,10 @@ CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const
  * specular term) takes its lights two to an iteration: two lights' dependency chains side by
  * side, which the compiler's scheduler interleaves (the same lights in the same order, so the
  * same sums). Measured with clshade-bench on PoCL 3.1, AVX2 (AMD EPYC, Zen 3), in alternating
- * runs: 4% faster at p = 32 (and 5% at p = 31.5), for a work-group compile at the first launch
- * about 0.1 s longer. Not elsewhere, because the compile grows with the loop: 0.2 s or more at
- * p = 31.5, whose exp2 and log2 double too, and 0.8 to 1.4 s for the default scene's three
- * groups. */
+ * runs: 3 to 5% faster at p = 32, for a work-group compile at the first launch about 0.1 s
+ * longer. Not elsewhere, because the compile grows with the loop: done at p = 31.5 it gained 5%
+ * but cost 0.2 s or more (exp2 and log2 double too), and for the default scene's three groups
+ * the first launch took 1.4 s instead of 0.8. */
 #if CLSHADE_GROUP_COUNT == 1 && \
     (CLSHADE_POW == CLSHADE_POW_UNIFORM || CLSHADE_SPEC == CLSHADE_SPEC_NONE)
 #define CLSHADE_LIGHT_LOOP_UNROLL _Pragma("unroll 2")
