@@ -4,23 +4,21 @@
 
 #ifdef CLSHADE_HAVE_ESTIMATES
 /* The reciprocal square root keeps its Newton step: it normalises the light direction, whose
- * error a power p multiplies by p. So does the reciprocal (the attenuation), although its bare
- * estimate (below 1.5 * 2^-12) would be within the fast bound: measured with clshade-bench on
- * PoCL 3.1, AVX2 (AMD EPYC, Zen 3), the bench scene at p = 32 ran 0 to 16% slower than precise
- * with the bare estimate (fast 0.81 to 0.95 G sample-lights/s against precise 0.81 to 1.07, four
- * runs) and 0 to 9% faster with the step (0.75, 1.03 and 0.94 against 0.69, 0.97 and 0.94,
- * three runs): the two FMAs cost less than what the compiler made of the shorter chain. */
+ * error a power p multiplies by p. */
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) {
   const realv y = rsqrt_estimate(x);
   return y * fma(-0.5f * x * y, y, 1.5f);
 }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) {
-  const realv y = recip_estimate(x);
-  return fma(y, fma(-x, y, 1.0f), y);
-}
+/* The attenuation's reciprocal is the bare estimate: its error (below 1.5 * 2^-12, 2^-14 with
+ * AVX-512) scales a light's terms and no power multiplies it, so a sum of such terms keeps
+ * that relative error, within the fast bound. Measured with clshade-bench on PoCL 3.1, AVX2
+ * (AMD EPYC, Zen 3), the bench scene at p = 32, four alternating rounds, together with the
+ * denominator's two multiply-adds (model.cl): fast's kernel 38.1 ms to 30.7 ms (medians of the
+ * rounds' medians), precise's 37.8 to 33.1 ms. */
+CLSHADE_INLINE realv clshade_recip_att(const realv x) { return recip_estimate(x); }
 #else
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
+CLSHADE_INLINE realv clshade_recip_att(const realv x) { return 1.0f / x; }
 #endif
 
 /* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)), and
@@ -53,10 +51,3 @@ CLSHADE_INLINE realv clshade_exp2(const realv y) {
 }
 
 CLSHADE_INLINE realv clshade_rsqrt(const realv x) { return rsqrt(x); }
-
-/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0; the tests nested as in
- * math_precise.cl. */
-CLSHADE_INLINE realv clshade_pow01(const realv x, const realv p) {
-  const realv r = clshade_exp2(p * clshade_log2(x));
-  return (x == (REAL)0) ? ((p == (REAL)0) ? ONE : ZERO) : r;
-}

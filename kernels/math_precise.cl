@@ -13,6 +13,7 @@ CLSHADE_INLINE realv clshade_log2(const realv x) { return log2(x); }
 CLSHADE_INLINE realv clshade_exp2(const realv y) { return exp2(y); }
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
 CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return (REAL)1 / x; }
+CLSHADE_INLINE realv clshade_recip_att(const realv x) { return (REAL)1 / x; }
 
 #else
 
@@ -31,6 +32,8 @@ CLSHADE_INLINE realv clshade_recip_nr(const realv x) {
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
 CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
 #endif
+/* The attenuation's reciprocal: the refined one. */
+CLSHADE_INLINE realv clshade_recip_att(const realv x) { return clshade_recip_nr(x); }
 
 /* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)], then
  * log2(m) = t q(t), t = m - 1, with q a degree-8 polynomial fitted to log2(1 + t) / t for
@@ -81,12 +84,3 @@ CLSHADE_INLINE realv clshade_exp2(const realv y) {
 
 /* The accurate reciprocal square root, for what is normalised once per sample. */
 CLSHADE_INLINE realv clshade_rsqrt(const realv x) { return rsqrt(x); }
-
-/* x^p for x in [0, 1] and p >= 0, with 0^0 = 1 and 0^p = 0 (docs/NUMERICS.md). The test of p
- * is nested under the test of x: tested first, it is the same for every light, and the compiler
- * kept its mask across the light loop in bytes, unpacking and repacking it for every light
- * (about twenty instructions; 5% of precise's time at p = 31.5). */
-CLSHADE_INLINE realv clshade_pow01(const realv x, const realv p) {
-  const realv r = clshade_exp2(p * clshade_log2(x));
-  return (x == (REAL)0) ? ((p == (REAL)0) ? ONE : ZERO) : r;
-}

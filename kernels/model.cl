@@ -65,6 +65,16 @@ CLSHADE_INLINE realv powi_lanes(const realv x, const uintv n) {
   return r;
 }
 
+/* x^p for x in [0, 1] and p >= 0 from the precision's exp2 and log2, with 0^0 = 1 and
+ * 0^p = 0 (docs/NUMERICS.md). The test of p is nested under the test of x: tested first, it is
+ * the same for every light, and the compiler kept its mask across the light loop in bytes,
+ * unpacking and repacking it for every light (about twenty instructions; 5% of precise's time at
+ * p = 31.5). */
+CLSHADE_INLINE realv clshade_pow01(const realv x, const realv p) {
+  const realv r = clshade_exp2(p * clshade_log2(x));
+  return (x == (REAL)0) ? ((p == (REAL)0) ? ONE : ZERO) : r;
+}
+
 CLSHADE_INLINE int is_small_integer(const REAL p) {
   return p <= (REAL)CLSHADE_POW_MAX_INTEGER && p == floor(p);
 }
@@ -197,13 +207,17 @@ CLSHADE_INLINE realv attenuation(const light_t* light, const uint form, const re
     /* A light at the sample (only the robust path sees one) gets the largest attenuation. */
     return robust ? ((r->d2 > (REAL)0) ? q : (realv)max_att) : q;
   }
-  /* (k_q d) d, not k_q d^2: with k_q = 0 an overflowing d^2 must not make 0 * inf. The
-   * denominator is kept finite, so that a reciprocal estimate never meets infinity. */
-  const realv denom = (form == CLSHADE_ATT_LINEAR)
-                          ? light->att_c + light->att_l * r->d
-                          : light->att_c + light->att_l * r->d + (light->att_q * r->d) * r->d;
+  /* The robust path forms (k_q d) d, not k_q d^2: with k_q = 0 an overflowing d^2 must not make
+   * 0 * inf. The plain path keeps its result only where d^2 is in [2^-100, 2^100] (reach_plain),
+   * so it takes two multiply-adds. The denominator is kept finite, so that a reciprocal estimate
+   * never meets infinity. */
+  const realv lin = fma((realv)light->att_l, r->d, (realv)light->att_c);
+  const realv denom =
+      (form == CLSHADE_ATT_LINEAR)
+          ? lin
+          : (robust ? lin + (light->att_q * r->d) * r->d : fma((realv)light->att_q, r->d2, lin));
   const realv clamped = clamp(denom, (REAL)CLSHADE_ATT_DENOM_MIN, REAL_MAX);
-  return robust ? (REAL)1 / clamped : clshade_recip_nr(clamped);
+  return robust ? (REAL)1 / clamped : clshade_recip_att(clamped);
 }
 
 /* Adds one light's terms to `acc`. kind, form, cone, ranged, spec and pow_class are compile-time

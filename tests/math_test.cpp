@@ -37,9 +37,9 @@ __kernel void test_rsqrt_nr(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
   vstore16(clshade_rsqrt_nr(vload16(i, x)), i, y);
 }
-__kernel void test_recip_nr(__global const float* x, __global float* y) {
+__kernel void test_recip_att(__global const float* x, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(clshade_recip_nr(vload16(i, x)), i, y);
+  vstore16(clshade_recip_att(vload16(i, x)), i, y);
 }
 #ifdef CLSHADE_HALF_STORAGE
 __kernel void test_half_to_float(__global const ushort* h, __global float* y) {
@@ -286,15 +286,17 @@ TEST_P(KernelMath, LightRsqrtRelativeErrorAcrossTheFloatRange) {
               e.max_rel, e.at);
 }
 
-// The per-light reciprocal (the attenuation), in both modes the estimate and one Newton step:
-// e^2 with e <= 1.5 * 2^-12, plus two roundings (elsewhere a division).
+// The per-light reciprocal (the attenuation). Where the device has a 12-bit estimate (x86):
+// precise refines it by one Newton step, e^2 with e <= 1.5 * 2^-12 plus two roundings; fast
+// takes it bare, e itself, which scales a light's terms and so stays within fast's 1e-3.
+// Elsewhere a division in both modes.
 TEST_P(KernelMath, LightRecipRelativeErrorAcrossTheFloatRange) {
   const std::vector<float> x = log_spaced(-37.0, 37.0, 2000000);
-  const Errors e = relative_errors(x, run("test_recip_nr", x), exact_recip);
+  const Errors e = relative_errors(x, run("test_recip_att", x), exact_recip);
   const double est = std::ldexp(1.5, -12);
-  const double bound = est * est + 2 * std::ldexp(1.0, -24);
+  const double bound = fast() ? est : est * est + 2 * std::ldexp(1.0, -24);
   EXPECT_LE(e.max_rel, bound) << "worst at x = " << e.at;
-  std::printf("recip_nr (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()),
+  std::printf("recip_att (%s): max relative error %.3g at x = %.9g\n", to_string(GetParam()),
               e.max_rel, e.at);
 }
 
