@@ -179,9 +179,11 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
     }
     r.notes.push_back(
         "at an integer shininess every mode raises x to it by the same exact repeated squaring "
-        "and refines the same hardware estimates of 1/sqrt and 1/x by a Newton step (without "
-        "it, the direction's error times the exponent leaves fast's bound); fast differs from "
-        "precise only in -cl-mad-enable, so it cannot be made cheaper at this exponent");
+        "and refines the same hardware estimate of 1/sqrt by a Newton step (without it, the "
+        "direction's error times the exponent leaves fast's bound); fast saves only the "
+        "attenuation reciprocal's Newton step where the device has the estimate (x86: two "
+        "multiply-adds of a light's three dozen; elsewhere both modes divide), so it cannot be "
+        "made much cheaper at this exponent");
   }
   for (const auto& [half, full] :
        {std::pair<std::string, std::string>{"precise+half", "precise"}, {"fast+half", "fast"}}) {
