@@ -236,22 +236,7 @@ class PythonApiMeasurement : public Measurement {
                           " --repetitions " + std::to_string(repetitions);
     if (!w_.device.empty()) command += " --device " + shell_word(w_.device);
     if (rgb) command += " --output " + shell_word(out_path);
-    command += " 2>" + shell_word(err_path);
-    const auto [out, rc] = run_command(command);
-    if (rc != 0)
-      throw std::runtime_error("python_api.py exited with " + std::to_string(rc) + ": " +
-                               tail_of_file(err_path, 600));
-    // The last line is the answer; anything printed before it is not.
-    std::string last = out;
-    while (!last.empty() && last.back() == '\n') last.pop_back();
-    if (const auto nl = last.rfind('\n'); nl != std::string::npos) last = last.substr(nl + 1);
-    Json j;
-    try {
-      j = Json::parse(last);
-    } catch (const Json::exception& e) {
-      throw std::runtime_error("python_api.py printed no JSON (" + std::string(e.what()) +
-                               "): " + out.substr(0, 300));
-    }
+    const Json j = run_json_script(command, err_path, "python_api.py");
     if (rgb) {
       std::ifstream in(out_path, std::ios::binary);
       const std::size_t bytes = in_->positions.size() * sizeof(float);

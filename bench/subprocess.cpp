@@ -46,4 +46,21 @@ std::vector<double> doubles(const nlohmann::json& j, const char* key) {
   return v;
 }
 
+nlohmann::json run_json_script(const std::string& command, const std::string& err_path,
+                               const std::string& script) {
+  const auto [out, rc] = run_command(command + " 2>" + shell_word(err_path));
+  if (rc != 0)
+    throw std::runtime_error(script + " exited with " + std::to_string(rc) + ": " +
+                             tail_of_file(err_path, 600));
+  std::string last = out;
+  while (!last.empty() && last.back() == '\n') last.pop_back();
+  if (const auto nl = last.rfind('\n'); nl != std::string::npos) last = last.substr(nl + 1);
+  try {
+    return nlohmann::json::parse(last);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(script + " printed no JSON (" + std::string(e.what()) +
+                             "): " + out.substr(0, 300));
+  }
+}
+
 }  // namespace clshade::bench

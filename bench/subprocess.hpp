@@ -22,6 +22,12 @@ void write_file(const std::string& path, const void* data, std::size_t bytes);
 // The last `max_chars` characters of a text file (an error log), trailing blanks dropped.
 std::string tail_of_file(const std::string& path, std::size_t max_chars);
 
+// Runs a script's `command` with its stderr sent to `err_path` and parses the last line it
+// printed, the script's answer: anything a library prints before it is not. Throws, naming
+// `script` and quoting the error log, when the script fails or prints no JSON.
+nlohmann::json run_json_script(const std::string& command, const std::string& err_path,
+                               const std::string& script);
+
 // The numbers of the JSON array j[key].
 std::vector<double> doubles(const nlohmann::json& j, const char* key);
 

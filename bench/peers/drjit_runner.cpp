@@ -113,23 +113,7 @@ DrJitPeer::Run DrJitPeer::run(const std::string& variant, int warmup, int repeti
                         " --warmup " + std::to_string(warmup) + " --repetitions " +
                         std::to_string(repetitions);
   if (rgb) command += " --output " + shell_word(out_path);
-  command += " 2>" + shell_word(err_path);
-  const auto [out, rc] = run_command(command);
-  if (rc != 0) {
-    throw std::runtime_error("drjit_peer.py exited with " + std::to_string(rc) + ": " +
-                             tail_of_file(err_path, 600));
-  }
-  // The last line: anything a library prints before it is not the answer.
-  std::string last = out;
-  while (!last.empty() && last.back() == '\n') last.pop_back();
-  if (const auto nl = last.rfind('\n'); nl != std::string::npos) last = last.substr(nl + 1);
-  Json j;
-  try {
-    j = Json::parse(last);
-  } catch (const Json::exception& e) {
-    throw std::runtime_error("drjit_peer.py printed no JSON (" + std::string(e.what()) +
-                             "): " + out.substr(0, 300));
-  }
+  const Json j = run_json_script(command, err_path, "drjit_peer.py");
   Run r;
   if (j.contains("skipped")) {
     r.skipped = j["skipped"].get<std::string>();
