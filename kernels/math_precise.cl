@@ -1,4 +1,5 @@
-/* Arithmetic of Precision::Precise and Precision::Reference: reciprocals, square roots and x^p.
+/* Arithmetic of Precision::Precise and Precision::Reference: reciprocals, square roots, exp2
+ * and log2 (model.cl raises to powers with them).
  * Each function's error over its whole input range is measured by tests/math_test.cpp and
  * documented in docs/NUMERICS.md.
  * float: exp2 and log2 are polynomials that LLVM vectorises (PoCL's built-in float pow is slow,
@@ -12,7 +13,6 @@
 CLSHADE_INLINE realv clshade_log2(const realv x) { return log2(x); }
 CLSHADE_INLINE realv clshade_exp2(const realv y) { return exp2(y); }
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return (REAL)1 / x; }
 CLSHADE_INLINE realv clshade_recip_att(const realv x) { return (REAL)1 / x; }
 
 #else
@@ -24,16 +24,14 @@ CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) {
   const realv y = rsqrt_estimate(x);
   return y * fma(-0.5f * x * y, y, 1.5f);
 }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) {
+CLSHADE_INLINE realv clshade_recip_att(const realv x) {
   const realv y = recip_estimate(x);
   return fma(y, fma(-x, y, 1.0f), y);
 }
 #else
 CLSHADE_INLINE realv clshade_rsqrt_nr(const realv x) { return rsqrt(x); }
-CLSHADE_INLINE realv clshade_recip_nr(const realv x) { return 1.0f / x; }
+CLSHADE_INLINE realv clshade_recip_att(const realv x) { return 1.0f / x; }
 #endif
-/* The attenuation's reciprocal: the refined one. */
-CLSHADE_INLINE realv clshade_recip_att(const realv x) { return clshade_recip_nr(x); }
 
 /* log2(x) for positive normal x: x = m 2^e with m in [sqrt(1/2), sqrt(2)], then
  * log2(m) = t q(t), t = m - 1, with q a degree-8 polynomial fitted to log2(1 + t) / t for
