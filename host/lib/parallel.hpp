@@ -1,35 +1,135 @@
-// A minimal fork-join loop for the host-side work of a shading call (culling, staging).
+// A minimal fork-join loop for the host-side work of a shading call (the input scan, culling,
+// staging): parallel_for(count, fn) calls fn(begin, end) on pieces of [0, count) until every
+// piece is done, on the calling thread and on the host threads of a process-wide pool.
+//
+// The pieces are claimed one at a time, and the calling thread claims them too: a call never
+// waits for a thread to start, only for the pieces that a running thread has claimed. A
+// contiguous slice per thread, as before, made a call as slow as its slowest thread, and a
+// thread that shares its core (with a background build, say) could start milliseconds late.
+// Measured on the 2-core AMD EPYC (AVX2, PoCL 3.1), clshade-bench --specialisation: with the
+// slices, the time a frame of 1M samples spent outside its kernel went from about 1 ms to
+// about 4.8 ms while a helper process built the scene's specialised program
+// (docs/PERFORMANCE.md).
 #pragma once
 
 #include <algorithm>
+#include <atomic>
+#include <condition_variable>
 #include <cstddef>
+#include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
 namespace clshade {
 
-// Runs fn(begin, end) over [0, count) split into one contiguous slice per host thread (at most
-// 8), the first on the calling thread, and returns when every slice is done. fn must not throw.
-// The calling thread takes a slice rather than wait: with it waiting, the new threads of a call
-// made just after a kernel sometimes shared a core. Measured on the 2-core AMD EPYC (AVX2,
-// PoCL 3.1) with back-to-back Shader::shade calls of 4M planar samples, the input scan took 2.9
-// to 3.8 ms (medians of three runs) against 3.7 to 4.9 ms, and at most 4.0 ms against 5.8.
+namespace detail {
+
+// One parallel_for call's pieces. Shared by the caller and the pool threads that take part; a
+// thread that arrives once every piece is claimed leaves without touching `fn`.
+struct ForTask {
+  std::size_t count = 0, grain = 1;
+  void (*call)(void*, std::size_t, std::size_t) = nullptr;
+  void* fn = nullptr;
+  std::atomic<std::size_t> next{0};
+  std::atomic<std::size_t> done{0};
+  std::mutex m;
+  std::condition_variable cv;
+
+  void work() {
+    for (;;) {
+      const std::size_t b = next.fetch_add(grain);
+      if (b >= count) return;
+      const std::size_t e = std::min(count, b + grain);
+      call(fn, b, e);
+      if (done.fetch_add(e - b) + (e - b) == count) {
+        std::lock_guard<std::mutex> lock(m);
+        cv.notify_all();
+      }
+    }
+  }
+  void wait() {
+    if (done.load() == count) return;
+    std::unique_lock<std::mutex> lock(m);
+    cv.wait(lock, [&] { return done.load() == count; });
+  }
+};
+
+// The host threads besides the caller: created at the first call and never destroyed (a
+// process that forks keeps working in its child, where they do not exist: the caller then
+// does every piece itself). The newest task is the one they help with.
+class HostPool {
+ public:
+  static HostPool& get() {
+    static HostPool* pool = new HostPool;  // never destroyed: see above
+    return *pool;
+  }
+  unsigned helpers() const { return helpers_; }
+  void publish(const std::shared_ptr<ForTask>& task) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      task_ = task;
+      ++generation_;
+    }
+    cv_.notify_all();
+  }
+
+ private:
+  HostPool() {
+    const unsigned threads =
+        std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
+    for (unsigned k = 1; k < threads; ++k) {
+      try {
+        std::thread(&HostPool::serve, this).detach();
+        ++helpers_;
+      } catch (...) {
+        break;  // no more threads: the callers do more of the work themselves
+      }
+    }
+  }
+  void serve() {
+    unsigned long long seen = 0;
+    for (;;) {
+      std::shared_ptr<ForTask> task;
+      {
+        std::unique_lock<std::mutex> lock(m_);
+        cv_.wait(lock, [&] { return generation_ != seen; });
+        seen = generation_;
+        task = task_;
+      }
+      if (task) task->work();
+    }
+  }
+
+  std::mutex m_;
+  std::condition_variable cv_;
+  std::shared_ptr<ForTask> task_;
+  unsigned long long generation_ = 0;
+  unsigned helpers_ = 0;
+};
+
+}  // namespace detail
+
+// fn(begin, end) over [0, count) in pieces, on this thread and the pool's; returns when every
+// piece is done. fn must not throw, and must not depend on how [0, count) is cut.
 template <typename Fn>
 void parallel_for(std::size_t count, Fn fn) {
-  const unsigned threads =
-      std::max(1u, std::min<unsigned>(std::thread::hardware_concurrency(), 8u));
-  if (threads == 1 || count < 2) {
+  if (count == 0) return;
+  detail::HostPool& pool = detail::HostPool::get();
+  if (pool.helpers() == 0 || count < 2) {
     fn(std::size_t{0}, count);
     return;
   }
-  std::vector<std::thread> pool;
-  const std::size_t per = (count + threads - 1) / threads;
-  for (unsigned k = 1; k < threads; ++k) {
-    const std::size_t b0 = std::min(count, k * per), b1 = std::min(count, b0 + per);
-    if (b0 < b1) pool.emplace_back(fn, b0, b1);
-  }
-  fn(std::size_t{0}, std::min(count, per));
-  for (std::thread& th : pool) th.join();
+  auto task = std::make_shared<detail::ForTask>();
+  task->count = count;
+  // Eight pieces a thread: a late or slowed thread holds up a call by one small piece at most.
+  const std::size_t pieces = 8 * (std::size_t{pool.helpers()} + 1);
+  task->grain = std::max<std::size_t>(1, (count + pieces - 1) / pieces);
+  task->fn = &fn;
+  task->call = [](void* f, std::size_t b, std::size_t e) { (*static_cast<Fn*>(f))(b, e); };
+  pool.publish(task);
+  task->work();
+  task->wait();
 }
 
 }  // namespace clshade
