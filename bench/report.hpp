@@ -110,6 +110,14 @@ struct Result {
     // costs the frames, where slowest_frame_ratio compares frames that all shared the machine
     // with it.
     std::optional<double> median_frame_vs_generic_row, slowest_frame_vs_generic_row;
+    // The same comparison against generic frames shaded right after the specialised ones
+    // (Specialise::Never, no build running), in the same loop: on a shared machine whose speed
+    // drifts over seconds, the row measured earlier in the run is a poor yardstick.
+    // idle_slowest_ratio is those frames' own slowest over their median: the spread that a
+    // frame shows with no build at all.
+    std::size_t idle_frames = 0;
+    std::optional<double> idle_frame_seconds, idle_slowest_ratio;
+    std::optional<double> median_frame_vs_idle, slowest_frame_vs_idle;
     std::string builder;  // CLSHADE_BUILDER: "process", "thread" or "wait"
   };
   std::optional<Tiering> tiering;

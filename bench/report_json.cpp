@@ -136,6 +136,11 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
       t ? opt(t->median_frame_vs_generic_row) : Json(nullptr);
   j["tiering_slowest_frame_vs_generic_row"] =
       t ? opt(t->slowest_frame_vs_generic_row) : Json(nullptr);
+  j["tiering_idle_frames"] = t ? Json(t->idle_frames) : Json(nullptr);
+  j["tiering_idle_frame_seconds"] = t ? opt(t->idle_frame_seconds) : Json(nullptr);
+  j["tiering_idle_slowest_ratio"] = t ? opt(t->idle_slowest_ratio) : Json(nullptr);
+  j["tiering_median_frame_vs_idle"] = t ? opt(t->median_frame_vs_idle) : Json(nullptr);
+  j["tiering_slowest_frame_vs_idle"] = t ? opt(t->slowest_frame_vs_idle) : Json(nullptr);
   j["break_even_frames_tiered"] = t ? frames(t->break_even_frames) : Json(nullptr);
   j["tiering_builder"] = t ? Json(t->builder) : Json(nullptr);
   return j;

@@ -31,6 +31,9 @@ std::string builder_name() {
 
 constexpr double kTieringPatienceSeconds = 120.0;
 constexpr int kSpecialisedFrames = 5;
+// Generic frames after the specialised ones, with no build running: the yardstick for the
+// frames shaded during the build.
+constexpr int kIdleFrames = 30;
 
 }  // namespace
 
@@ -199,6 +202,16 @@ std::optional<Result::Tiering> measure_tiering(const std::string& device, const 
                                  std::to_string(kTieringPatienceSeconds) + " s");
     }
   }
+  ShadeOptions idle_options = o;
+  idle_options.specialise = Specialise::Never;
+  idle_options.build_nonce = {};  // the generic program the frames above used, not a new build
+  std::vector<double> idle;
+  for (int i = 0; i < kIdleFrames; ++i)
+    idle.push_back(shader.shade(scene, samples.view(), out, idle_options).total_seconds);
+  const Summary quiet = Summary::of(idle);
+  t.idle_frames = idle.size();
+  t.idle_frame_seconds = quiet.median;
+  t.idle_slowest_ratio = quiet.max / quiet.median;
   t.generic_frames = generic.size();
   // The swap frame is not a specialised frame of the steady state.
   t.specialised_frame_seconds =
@@ -210,6 +223,8 @@ std::optional<Result::Tiering> measure_tiering(const std::string& device, const 
     t.generic_frame_seconds = median;
     t.slowest_frame_ratio = Summary::of(steady).max / median;
     for (double g : steady) slowdown += std::max(0.0, g - median);
+    t.median_frame_vs_idle = median / quiet.median;
+    t.slowest_frame_vs_idle = Summary::of(steady).max / quiet.median;
   }
   const double generic_frame = t.generic_frame_seconds.value_or(t.first_result_seconds);
   const double saving = generic_frame - t.specialised_frame_seconds;

@@ -135,8 +135,8 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   os << "\nwhen ready (generic kernel until the specialised one is built in the background):\n";
   const std::vector<std::string> th = {
       "scene",    "mode",      "first call ms", "to spec. s", "generic frames", "generic ms",
-      "spec. ms", "slowest x", "vs idle",       "swap ms",    "break-even"};
-  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 8, 10};
+      "spec. ms", "slowest x", "vs idle",       "vs after",   "swap ms",        "break-even"};
+  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 15, 8, 10};
   print_columns(os, th, tw, 2);
   os << "\n";
   for (const Result& r : results) {
@@ -154,6 +154,10 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
         t.median_frame_vs_generic_row ? fmt("%.2f", *t.median_frame_vs_generic_row) + "/" +
                                             fmt("%.2f", *t.slowest_frame_vs_generic_row)
                                       : "-",
+        t.median_frame_vs_idle
+            ? fmt("%.2f", *t.median_frame_vs_idle) + "/" + fmt("%.2f", *t.slowest_frame_vs_idle) +
+                  " (" + fmt("%.2f", *t.idle_slowest_ratio) + ")"
+            : "-",
         fmt("%.1f", t.swap_frame_seconds * 1e3),
         frames(t.break_even_frames)};
     print_columns(os, c, tw, 2);
@@ -162,7 +166,10 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   os << "  first call: a 1024-sample call on a fresh Context, generic programs cached; frames:\n"
         "  the row's samples back to back, wall time; slowest x: the slowest generic frame\n"
         "  after the first over their median; vs idle: the median/slowest of those frames\n"
-        "  over the generic row's median frame, shaded with no build running; break-even:\n"
+        "  over the generic row's median frame, shaded with no build running; vs after: the\n"
+        "  same over the median of 30 generic frames shaded right after the specialised\n"
+        "  ones, no build running (in brackets: their own slowest over their median);\n"
+        "  break-even:\n"
         "  frames until the saving pays for the swap frame's extra time and the generic\n"
         "  frames' slowdown\n";
 }
