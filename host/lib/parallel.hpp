@@ -6,10 +6,12 @@
 // waits for a thread to start, only for the pieces that a running thread has claimed. A
 // contiguous slice per thread, as before, made a call as slow as its slowest thread, and a
 // thread that shares its core (with a background build, say) could start milliseconds late.
-// Measured on the 2-core AMD EPYC (AVX2, PoCL 3.1), clshade-bench --specialisation: with the
-// slices, the time a frame of 1M samples spent outside its kernel went from about 1 ms to
-// about 4.8 ms while a helper process built the scene's specialised program
-// (docs/PERFORMANCE.md).
+// Measured on the 2-core AMD EPYC (AVX2, PoCL 3.1), clshade-bench --specialisation: while a
+// helper process built a scene's specialised program, the time a frame of 1M samples spent
+// outside its kernel was about 4.8 ms with the slices (1 ms without the build) and is about
+// 1.4 ms with the pieces. The frames as a whole gained less (medians 1.97x the idle frames
+// against 2.06x, three alternating runs): the helper's share of the machine goes to the
+// kernel's time instead (docs/PERFORMANCE.md).
 #pragma once
 
 #include <algorithm>
