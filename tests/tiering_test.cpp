@@ -18,6 +18,7 @@
 #include <thread>
 #include <vector>
 
+#include "background.hpp"
 #include "clshade/clshade.hpp"
 #include "clshade/program_cache.hpp"
 #include "test_support.hpp"
@@ -193,6 +194,71 @@ TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
       GTEST_FAIL() << "the helper ended before its streams could be read";
     }
     EXPECT_EQ(target.string(), "/dev/null") << "descriptor " << fd << " of the helper";
+  }
+}
+
+// CLSHADE_BUILDER_NICE lowers the helper's session below the caller's frames: the library
+// passes it on, and where the kernel groups processes by session (Linux autogroup, whose
+// /proc/<pid>/autogroup the helper writes), the helper's session carries it.
+TEST(Tiering, TheHelpersSessionTakesClshadeBuilderNice) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  ScopedEnv nice("CLSHADE_BUILDER_NICE", "19");
+  const Workload w = workload(61, 0);
+  ShadeOptions o;
+  o.build_nonce = std::random_device{}() | 1u;  // a cold compile: the helper runs a while
+  Context ctx;
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  const std::string argument = std::string("--session-nice") + '\0' + "19" + '\0';
+  std::vector<int> helpers;
+  const auto t0 = std::chrono::steady_clock::now();
+  auto waited = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  };
+  while ((helpers = processes_with({"clshade-builder", this_process_tag(), argument})).empty() &&
+         waited() < 10.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_FALSE(helpers.empty()) << "no clshade-builder process with --session-nice 19 was seen";
+  const std::string path = "/proc/" + std::to_string(helpers[0]) + "/autogroup";
+  if (!std::filesystem::exists("/proc/self/autogroup")) return;  // no autogroups to carry it
+  // The helper sets it just after it starts its session: read until it has.
+  std::string line;
+  while (waited() < 10.0) {
+    std::ifstream in(path);
+    if (!std::getline(in, line)) break;  // the helper has ended
+    if (line.find(" nice 19") != std::string::npos) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_NE(line.find(" nice 19"), std::string::npos) << path << ": '" << line << "'";
+}
+
+// What the library reads from CLSHADE_BUILDER_NICE: a whole number from 0 to 19; anything else
+// is reported on stderr (once a process) and read as 0, the default.
+TEST(Tiering, ClshadeBuilderNiceTakesWholeNumbersFrom0To19) {
+  {
+    ScopedEnv v("CLSHADE_BUILDER_NICE", "not a number");
+    testing::internal::CaptureStderr();
+    EXPECT_EQ(builder_setting().session_nice, 0);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("CLSHADE_BUILDER_NICE"), std::string::npos) << err;
+  }
+  const std::pair<const char*, int> cases[] = {{nullptr, 0},
+                                               {"", 0},
+                                               {"0", 0},
+                                               {"7", 7},
+                                               {"19", 19},
+                                               {"20", 0},
+                                               {"-1", 0},
+                                               {"7x", 0},
+                                               {" 7", 0},
+                                               {"1e1", 0},
+                                               {"99999999999999999999", 0}};
+  for (const auto& [value, expected] : cases) {
+    ScopedEnv v("CLSHADE_BUILDER_NICE", value);
+    EXPECT_EQ(builder_setting().session_nice, expected) << (value ? value : "(unset)");
   }
 }
 

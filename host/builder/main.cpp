@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
@@ -240,13 +241,24 @@ int main(int argc, char** argv) {
     ::setsid();
   }
   ::signal(SIGPIPE, SIG_IGN);
-  // Below the caller's priority within this helper's session. Where the kernel groups processes
-  // by session for scheduling (Linux's autogroup), the session started above competes with the
-  // caller's as an equal, and the build takes about one core while frames are shaded. Measured
-  // with clshade-bench --specialisation on a 2-core machine: lowering the group's priority too
-  // (/proc/self/autogroup) made frames during the build faster (1.1 to 1.9x an idle generic
-  // frame, against 1.3 to 3.2x) but the specialised kernel arrived later (1.1 to 2.6 s, against
-  // 0.7 to 2.1 s) and the tiered break-even rose from 3 to 20 frames to 16 to 63. Kept as is.
+  // Where the kernel groups processes by session for scheduling (Linux's autogroup), the session
+  // started above competes with the caller's as an equal, and the build takes about one core's
+  // share while frames are shaded; --session-nice (the library's CLSHADE_BUILDER_NICE) lowers
+  // the session's weight. Measured with clshade-bench --specialisation on a 2-core AMD EPYC:
+  // at 0 (the default) frames beside the build took 1.67 to 2.83x the generic frames shaded
+  // after it, and the specialised kernel was in use after 0.78 to 1.70 s; at 19, 0.84 to
+  // 1.23x and 3.2 to 6.4 s (docs/PERFORMANCE.md). Within the session, below the caller's
+  // priority where the caller shares it (thread mode has no helper).
+  if (detach && a.count("session-nice")) {  // a session of its own: see --detach above
+    const int n = std::atoi(a["session-nice"].c_str());
+    if (n > 0 && n <= 19) {
+      // Only where the kernel has autogroups; a failed write leaves the default.
+      if (FILE* f = std::fopen("/proc/self/autogroup", "w")) {
+        std::fprintf(f, "%d", n);
+        std::fclose(f);
+      }
+    }
+  }
   if (::nice(10) == -1) {
   }
   Server server(a["device"], a["device-name"], 3);

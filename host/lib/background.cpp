@@ -7,11 +7,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
+#include <iostream>
 
 #include "clshade/errors.hpp"
 #include "disk_cache.hpp"
@@ -122,7 +124,8 @@ std::string helper_identity(const std::string& helper, const DeviceInfo& info) {
   return id;
 }
 
-std::shared_ptr<HelperProcess> spawn_helper(const std::string& helper, const DeviceInfo& info) {
+std::shared_ptr<HelperProcess> spawn_helper(const std::string& helper, const DeviceInfo& info,
+                                            int session_nice) {
   int fds[2];
   if (::socketpair(AF_UNIX, SOCK_STREAM | SOCK_CLOEXEC, 0, fds) != 0) return nullptr;
   const std::vector<std::string> args = {
@@ -133,6 +136,8 @@ std::shared_ptr<HelperProcess> spawn_helper(const std::string& helper, const Dev
       info.device_name,
       "--for-pid",  // for people and tests looking at processes; the helper ignores it
       std::to_string(::getpid()),
+      "--session-nice",
+      std::to_string(session_nice),
       "--detach"};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
@@ -181,8 +186,26 @@ std::shared_ptr<HelperProcess> shared_helper(
 
 }  // namespace
 
+// CLSHADE_BUILDER_NICE: a whole number from 0 to 19; anything else is reported once on stderr
+// and read as 0.
+int builder_session_nice() {
+  const char* v = std::getenv("CLSHADE_BUILDER_NICE");
+  if (!v || !*v) return 0;
+  const std::string s = v;
+  if (s.size() <= 2 && s.find_first_not_of("0123456789") == std::string::npos) {
+    const int n = std::stoi(s);
+    if (n <= 19) return n;
+  }
+  static std::atomic<bool> warned{false};
+  if (!warned.exchange(true))
+    std::cerr << "clshade: warning: CLSHADE_BUILDER_NICE='" << v
+              << "' is not a whole number from 0 to 19; the background builds run at 0\n";
+  return 0;
+}
+
 BuilderSetting builder_setting() {
   BuilderSetting s;
+  s.session_nice = builder_session_nice();
   const char* v = std::getenv("CLSHADE_BUILDER");
   const std::string value = v ? v : "";
   if (value == "wait") {
@@ -317,7 +340,7 @@ void BackgroundBuilds::start(const std::string& key, Job& job) {
   // The helper hands its program over through the disk cache, so it needs one.
   const bool process = setting.mode == BuildMode::Process && !job.by_process && job.error.empty() &&
                        !disk_cache::directory().empty();
-  if (process && start_process(key, job, setting.helper)) return;
+  if (process && start_process(key, job, setting)) return;
   if (job.build.store_only) {
     std::lock_guard<std::mutex> lock(done_mutex_);
     job.state = State::Failed;
@@ -326,8 +349,10 @@ void BackgroundBuilds::start(const std::string& key, Job& job) {
   start_thread(key, job);
 }
 
-bool BackgroundBuilds::start_process(const std::string& key, Job& job, const std::string& helper) {
+bool BackgroundBuilds::start_process(const std::string& key, Job& job,
+                                     const BuilderSetting& setting) {
   (void)key;
+  const std::string& helper = setting.helper;
   if (!executable(helper)) return false;
   const Plan& plan = job.build.plan;
   if (job.build.entry.find_first_of("\t\n") != std::string::npos ||
@@ -336,8 +361,8 @@ bool BackgroundBuilds::start_process(const std::string& key, Job& job, const std
   const std::string identity = helper_identity(helper, ctx_.info);
   // A helper that has gone idle is found out by the send; the second try starts a new one.
   for (int attempt = 0; attempt < 2; ++attempt) {
-    const std::shared_ptr<HelperProcess> h =
-        shared_helper(identity, [&] { return spawn_helper(helper, ctx_.info); });
+    const std::shared_ptr<HelperProcess> h = shared_helper(
+        identity, [&] { return spawn_helper(helper, ctx_.info, setting.session_nice); });
     if (!h) return false;
     std::lock_guard<std::mutex> lock(h->mutex);
     const unsigned id = h->next_id++;

@@ -37,8 +37,13 @@ struct HelperProcess;
 struct BuilderSetting {
   BuildMode mode = BuildMode::Process;
   std::string helper;  // Process: the executable ("" when none is found)
+  // CLSHADE_BUILDER_NICE, 0 to 19: the nice value of the helper's session, where Linux groups
+  // processes by session for scheduling (autogroup). 0 lets the helper take one core's share
+  // beside the caller's frames, so the specialised kernel comes soonest; 19 leaves the frames
+  // nearly all the machine, and the specialised kernel comes later (docs/PERFORMANCE.md).
+  int session_nice = 0;
 };
-// From CLSHADE_BUILDER, read at each call.
+// From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call.
 BuilderSetting builder_setting();
 
 // One program to build in the background, with what its first launch needs.
@@ -87,7 +92,7 @@ class BackgroundBuilds {
 
   void pump();  // finishes what has finished and starts the next job
   void start(const std::string& key, Job& job);
-  bool start_process(const std::string& key, Job& job, const std::string& helper);
+  bool start_process(const std::string& key, Job& job, const BuilderSetting& setting);
   void start_thread(const std::string& key, Job& job);
   void check_process(Job& job);
 
