@@ -245,10 +245,10 @@ int main(int argc, char** argv) {
   // started above competes with the caller's as an equal, and the build takes about one core's
   // share while frames are shaded; --session-nice (the library's CLSHADE_BUILDER_NICE) lowers
   // the session's weight. Measured with clshade-bench --specialisation on a 2-core AMD EPYC:
-  // at 0 (the default) frames beside the build took 1.67 to 2.83x the generic frames shaded
-  // after it, and the specialised kernel was in use after 0.78 to 1.70 s; at 19, 0.84 to
-  // 1.23x and 3.2 to 6.4 s (docs/PERFORMANCE.md). Within the session, below the caller's
-  // priority where the caller shares it (thread mode has no helper).
+  // at 0 (the default) frames beside the build took 1.42 to 2.83x the generic frames shaded
+  // after it (medians of seven runs' families), and the specialised kernel was in use after
+  // 0.78 to 1.75 s; at 19, 0.84 to 1.70x and 3.2 to 8.8 s (docs/PERFORMANCE.md). Within the
+  // session, nice(10) below.
   if (detach && a.count("session-nice")) {  // a session of its own: see --detach above
     const int n = std::atoi(a["session-nice"].c_str());
     if (n > 0 && n <= 19) {
