@@ -235,6 +235,41 @@ TEST(Tiering, TheHelpersSessionTakesClshadeBuilderNice) {
   EXPECT_NE(line.find(" nice 19"), std::string::npos) << path << ": '" << line << "'";
 }
 
+// `clshade render` and `clshade shade` exit before a background build could serve them: the
+// helper they start builds for later runs, so they ask for its lowest priority, unless the user
+// set CLSHADE_BUILDER_NICE. A stand-in helper records the arguments the library gives it.
+TEST(Tiering, OneShotCommandsAskForTheLowestHelperPriority) {
+  test::TempDir dir;
+  const std::string log = dir.file("helper-arguments.txt");
+  const std::string helper = dir.file("fake-helper.sh");
+  {
+    std::ofstream script(helper);
+    script << "#!/bin/sh\nprintf '%s\\n' \"$@\" >> \"$FAKE_HELPER_ARGUMENTS\"\n";
+  }
+  std::filesystem::permissions(helper, std::filesystem::perms::owner_all);
+  // The session nice each run's helper was given: the argument after --session-nice.
+  auto session_nice = [&](const std::string& user_setting) {
+    std::filesystem::remove(log);
+    test::TempDir cache;  // the scene's specialised program is new to it
+    const std::string env = "env -u CLSHADE_BUILDER_NICE " + user_setting +
+                            " CLSHADE_BUILDER=" + helper + " FAKE_HELPER_ARGUMENTS=" + log +
+                            " CLSHADE_CACHE_DIR=" + cache.path();
+    const test::CliRun r =
+        test::run_cli("render --width 16 --height 16 --out " + dir.file("r.png"), env);
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(log);
+    std::string line, value;
+    bool next = false;
+    while (std::getline(in, line)) {
+      if (next) value = line;
+      next = line == "--session-nice";
+    }
+    return value;
+  };
+  EXPECT_EQ(session_nice(""), "19") << "clshade render's helper, CLSHADE_BUILDER_NICE unset";
+  EXPECT_EQ(session_nice("CLSHADE_BUILDER_NICE=4"), "4") << "the user's setting";
+}
+
 // What the library reads from CLSHADE_BUILDER_NICE: a whole number from 0 to 19; anything else
 // is reported on stderr (once a process) and read as 0, the default.
 TEST(Tiering, ClshadeBuilderNiceTakesWholeNumbersFrom0To19) {

@@ -1,4 +1,5 @@
 // clshade: shade G-buffers and render the demo scene on an OpenCL device.
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -19,7 +20,15 @@ const char* kUsage =
     "\n"
     "`clshade <command> --help` describes each command's options.\n"
     "Exit codes: 0 success, 2 bad usage or bad input, 1 runtime failure.\n"
-    "CLSHADE_DEVICE selects the device when --device is not given (P:D, gpu, cpu or a name).\n";
+    "CLSHADE_DEVICE selects the device when --device is not given (P:D, gpu, cpu or a name).\n"
+    "render and shade build a new feature set's specialised program in the background for\n"
+    "later runs, at the lowest priority (CLSHADE_BUILDER_NICE, 19 unless set).\n";
+
+// `render` and `shade` shade once and exit: a specialised program that their helper builds in
+// the background serves later runs, never this one, so the helper's session gets the lowest
+// priority (unless CLSHADE_BUILDER_NICE says otherwise) and takes no core from this run, or
+// from the runs that follow it while it builds.
+void build_in_background_for_later_runs() { ::setenv("CLSHADE_BUILDER_NICE", "19", 0); }
 
 }  // namespace
 
@@ -32,6 +41,7 @@ int main(int argc, char** argv) {
   const std::string command = args.front();
   args.erase(args.begin());
   try {
+    if (command == "render" || command == "shade") build_in_background_for_later_runs();
     if (command == "render") return clshade::cli::run_render(args);
     if (command == "shade") return clshade::cli::run_shade(args);
     if (command == "devices") return clshade::cli::run_devices(args);
