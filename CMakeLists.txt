@@ -78,6 +78,7 @@ add_library(clshade
   host/lib/shader.cpp
   host/lib/interop.cpp
   host/lib/background.cpp
+  host/lib/builder_setting.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp
   host/lib/embedded.cpp

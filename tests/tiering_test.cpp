@@ -169,22 +169,32 @@ std::string this_process_tag() {
 // The helper outlives a one-shot caller such as `clshade render ... | cat`: holding the caller's
 // standard streams, it kept such a pipe open until its compile ended, and the pipe's reader
 // waited seconds for a result that was long written. Its streams must be /dev/null.
+// Starts a cold compile of a new feature set on `ctx` in the background (so that its helper runs
+// a while) and returns this process's helpers whose command line also holds `also`, waiting up
+// to 10 s for one to show up.
+std::vector<int> helpers_of_a_cold_build(Context& ctx, unsigned seed, const std::string& also) {
+  const Workload w = workload(seed, 0);
+  ShadeOptions o;
+  o.build_nonce = std::random_device{}() | 1u;
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
+  std::vector<std::string> parts = {"clshade-builder", this_process_tag()};
+  if (!also.empty()) parts.push_back(also);
+  std::vector<int> helpers;
+  const auto t0 = std::chrono::steady_clock::now();
+  while ((helpers = processes_with(parts)).empty() &&
+         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  return helpers;
+}
+
 TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
   test::TempDir cache;
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
   ScopedEnv mode("CLSHADE_BUILDER", nullptr);
-  const Workload w = workload(53, 0);
-  ShadeOptions o;
-  o.build_nonce = std::random_device{}() | 1u;  // a cold compile: the helper runs a while
   Context ctx;
-  OutputBuffer out;
-  out.resize(w.samples.size());
-  EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
-  std::vector<int> helpers;
-  const auto t0 = std::chrono::steady_clock::now();
-  while ((helpers = processes_with({"clshade-builder", this_process_tag()})).empty() &&
-         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 10.0)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  const std::vector<int> helpers = helpers_of_a_cold_build(ctx, 53, "");
   ASSERT_FALSE(helpers.empty()) << "no clshade-builder process was seen during the build";
   for (int fd = 0; fd < 3; ++fd) {
     std::error_code ec;
@@ -205,23 +215,14 @@ TEST(Tiering, TheHelpersSessionTakesClshadeBuilderNice) {
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
   ScopedEnv mode("CLSHADE_BUILDER", nullptr);
   ScopedEnv nice("CLSHADE_BUILDER_NICE", "19");
-  const Workload w = workload(61, 0);
-  ShadeOptions o;
-  o.build_nonce = std::random_device{}() | 1u;  // a cold compile: the helper runs a while
   Context ctx;
-  OutputBuffer out;
-  out.resize(w.samples.size());
-  EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view(), o).specialised);
-  const std::string argument = std::string("--session-nice") + '\0' + "19" + '\0';
-  std::vector<int> helpers;
+  const std::vector<int> helpers =
+      helpers_of_a_cold_build(ctx, 61, std::string("--session-nice") + '\0' + "19" + '\0');
+  ASSERT_FALSE(helpers.empty()) << "no clshade-builder process with --session-nice 19 was seen";
   const auto t0 = std::chrono::steady_clock::now();
   auto waited = [&] {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   };
-  while ((helpers = processes_with({"clshade-builder", this_process_tag(), argument})).empty() &&
-         waited() < 10.0)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  ASSERT_FALSE(helpers.empty()) << "no clshade-builder process with --session-nice 19 was seen";
   const std::string path = "/proc/" + std::to_string(helpers[0]) + "/autogroup";
   if (!std::filesystem::exists("/proc/self/autogroup")) return;  // no autogroups to carry it
   // The helper sets it just after it starts its session: read until it has.

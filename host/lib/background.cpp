@@ -7,13 +7,11 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <functional>
-#include <iostream>
 
 #include "clshade/errors.hpp"
 #include "disk_cache.hpp"
@@ -23,25 +21,6 @@
 extern char** environ;
 
 namespace clshade {
-
-namespace {
-
-bool executable(const std::string& path) {
-  return !path.empty() && ::access(path.c_str(), X_OK) == 0;
-}
-
-// Where the build put the helper, then where an install puts it (CMakeLists.txt sets both).
-std::string default_helper() {
-#ifdef CLSHADE_BUILDER_INSTALLED
-  if (executable(CLSHADE_BUILDER_INSTALLED)) return CLSHADE_BUILDER_INSTALLED;
-#endif
-#ifdef CLSHADE_BUILDER_BUILD_TREE
-  if (executable(CLSHADE_BUILDER_BUILD_TREE)) return CLSHADE_BUILDER_BUILD_TREE;
-#endif
-  return {};
-}
-
-}  // namespace
 
 // One clshade-builder and this process's end of the socket it serves (host/builder/main.cpp
 // gives the protocol). Every member under `mutex`: Contexts on different threads share it.
@@ -186,38 +165,6 @@ std::shared_ptr<HelperProcess> shared_helper(
 
 }  // namespace
 
-// CLSHADE_BUILDER_NICE: a whole number from 0 to 19; anything else is reported once on stderr
-// and read as 0.
-int builder_session_nice() {
-  const char* v = std::getenv("CLSHADE_BUILDER_NICE");
-  if (!v || !*v) return 0;
-  const std::string s = v;
-  if (s.size() <= 2 && s.find_first_not_of("0123456789") == std::string::npos) {
-    const int n = std::stoi(s);
-    if (n <= 19) return n;
-  }
-  static std::atomic<bool> warned{false};
-  if (!warned.exchange(true))
-    std::cerr << "clshade: warning: CLSHADE_BUILDER_NICE='" << v
-              << "' is not a whole number from 0 to 19; the background builds run at 0\n";
-  return 0;
-}
-
-BuilderSetting builder_setting() {
-  BuilderSetting s;
-  s.session_nice = builder_session_nice();
-  const char* v = std::getenv("CLSHADE_BUILDER");
-  const std::string value = v ? v : "";
-  if (value == "wait") {
-    s.mode = BuildMode::Wait;
-  } else if (value == "thread") {
-    s.mode = BuildMode::Thread;
-  } else {
-    s.helper = value.empty() ? default_helper() : value;
-  }
-  return s;
-}
-
 Context::Impl::Impl() = default;
 Context::Impl::~Impl() = default;
 
@@ -353,7 +300,7 @@ bool BackgroundBuilds::start_process(const std::string& key, Job& job,
                                      const BuilderSetting& setting) {
   (void)key;
   const std::string& helper = setting.helper;
-  if (!executable(helper)) return false;
+  if (!is_executable(helper)) return false;
   const Plan& plan = job.build.plan;
   if (job.build.entry.find_first_of("\t\n") != std::string::npos ||
       job.build.options.find_first_of("\t\n") != std::string::npos)

@@ -43,8 +43,10 @@ struct BuilderSetting {
   // nearly all the machine, and the specialised kernel comes later (docs/PERFORMANCE.md).
   int session_nice = 0;
 };
-// From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call.
+// From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call (builder_setting.cpp).
 BuilderSetting builder_setting();
+// Whether `path` names a file this process may execute.
+bool is_executable(const std::string& path);
 
 // One program to build in the background, with what its first launch needs.
 struct BuildJob {
