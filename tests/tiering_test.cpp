@@ -144,6 +144,44 @@ TEST(Tiering, TheHelperStoresTheProgramForTheNextProcess) {
   }
 }
 
+// A one-shot caller (`clshade render`) goes within milliseconds of its first call, while the
+// helper still builds the specialised program and the programs the call built itself wait in
+// the queue to be stored. They must still reach the disk cache, so that the next process loads
+// every program and builds none.
+TEST(Tiering, JobsStillQueuedWhenTheContextGoesReachTheDiskCache) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const Workload w = workload(67, 4);  // four materials: the general kernel has work too
+  OutputBuffer out;
+  out.resize(w.samples.size());
+  const ProgramCacheCounters before = program_cache_counters();
+  {
+    Context ctx;
+    EXPECT_FALSE(Shader(ctx).shade(w.scene, w.samples.view(), out.view()).specialised);
+  }
+  // The generic programs the call compiled here, and the specialised one the helper builds.
+  const std::uint64_t built_here = program_cache_counters().builds - before.builds;
+  ASSERT_GE(built_here, 2u) << "the call was to build its generic programs from source";
+  auto entries = [&] {
+    std::size_t n = 0;
+    for (const auto& e : std::filesystem::directory_iterator(cache.path()))
+      n += e.path().extension() == ".clprog";
+    return n;
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  while (entries() < built_here + 1) {
+    ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(),
+              kPatienceSeconds)
+        << entries() << " programs in the cache, " << built_here + 1 << " expected";
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  Context next;
+  const ProgramCacheCounters loaded = program_cache_counters();
+  EXPECT_TRUE(Shader(next).shade(w.scene, w.samples.view(), out.view()).specialised);
+  EXPECT_EQ(program_cache_counters().builds, loaded.builds) << "the next Context built a program";
+}
+
 // The processes whose command line holds every one of `parts`, from /proc. (The helper detaches
 // from its caller, so it is not found among the caller's children.)
 std::vector<int> processes_with(const std::vector<std::string>& parts) {

@@ -176,6 +176,7 @@ BackgroundBuilds& background_builds(Context::Impl& ctx) {
 BackgroundBuilds::BackgroundBuilds(Context::Impl& ctx) : ctx_(ctx) {}
 
 BackgroundBuilds::~BackgroundBuilds() {
+  hand_over_queued();
   for (std::thread& t : threads_) t.join();
   // A helper finishes what it was sent for this Context; nobody here listens any more.
   for (auto& kv : jobs_) {
@@ -183,6 +184,22 @@ BackgroundBuilds::~BackgroundBuilds() {
     std::lock_guard<std::mutex> lock(kv.second.helper->mutex);
     kv.second.helper->said.erase(kv.second.id);
   }
+}
+
+// Jobs wait here while the helper builds the one before. A caller that goes before they leave
+// (a one-shot `clshade render` exits within milliseconds of its first call) sends them now: the
+// helper builds them after the caller has gone, as it does the job it has. Without this, the
+// programs such a caller built itself, which it asks the helper to store, never reached the
+// disk cache, and every later run built them again (a render of a new feature set then took
+// about 50 ms where it takes about 20). Only what a helper can take: no thread starts here.
+void BackgroundBuilds::hand_over_queued() {
+  const BuilderSetting setting = builder_setting();
+  if (setting.mode != BuildMode::Process || disk_cache::directory().empty()) return;
+  for (const std::string& key : queue_) {
+    Job& job = jobs_.at(key);
+    if (!job.by_process && job.error.empty()) start_process(key, job, setting);
+  }
+  queue_.clear();
 }
 
 void BackgroundBuilds::request(const BuildJob& job) {

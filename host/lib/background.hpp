@@ -92,7 +92,8 @@ class BackgroundBuilds {
     std::string error;
   };
 
-  void pump();  // finishes what has finished and starts the next job
+  void pump();              // finishes what has finished and starts the next job
+  void hand_over_queued();  // at the end: what is queued goes to the helper, if one can run
   void start(const std::string& key, Job& job);
   bool start_process(const std::string& key, Job& job, const BuilderSetting& setting);
   void start_thread(const std::string& key, Job& job);
