@@ -219,12 +219,13 @@ std::optional<Result::Tiering> measure_tiering(const std::string& device, const 
   double slowdown = 0;
   if (generic.size() > 1) {
     const std::vector<double> steady(generic.begin() + 1, generic.end());
-    const double median = Summary::of(steady).median;
+    const Summary during = Summary::of(steady);
+    const double median = during.median;
     t.generic_frame_seconds = median;
-    t.slowest_frame_ratio = Summary::of(steady).max / median;
+    t.slowest_frame_ratio = during.max / median;
     for (double g : steady) slowdown += std::max(0.0, g - median);
     t.median_frame_vs_idle = median / quiet.median;
-    t.slowest_frame_vs_idle = Summary::of(steady).max / quiet.median;
+    t.slowest_frame_vs_idle = during.max / quiet.median;
   }
   const double generic_frame = t.generic_frame_seconds.value_or(t.first_result_seconds);
   const double saving = generic_frame - t.specialised_frame_seconds;

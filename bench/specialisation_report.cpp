@@ -169,9 +169,8 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
         "  over the generic row's median frame, shaded with no build running; vs after: the\n"
         "  same over the median of 30 generic frames shaded right after the specialised\n"
         "  ones, no build running (in brackets: their own slowest over their median);\n"
-        "  break-even:\n"
-        "  frames until the saving pays for the swap frame's extra time and the generic\n"
-        "  frames' slowdown\n";
+        "  break-even: frames until the saving pays for the swap frame's extra time and the\n"
+        "  generic frames' slowdown\n";
 }
 
 }  // namespace
