@@ -7,9 +7,24 @@
 #endif
 #define W CLSHADE_LANES
 
-/* Every helper is inlined into the kernel, whatever the compiler's cost model says: the kernel
+/* Every helper is inlined into its caller, whatever the compiler's cost model says: a work-item
  * is one straight loop body, and a call would keep its values in memory. */
 #define CLSHADE_INLINE static inline __attribute__((always_inline))
+
+/* The work of one work-item (samples.cl, SHADE_SAMPLES_IN_MODE) is a function that is not
+ * inlined into its kernel where a work-item is several samples. PoCL 3.1 builds a kernel's
+ * work-group function by inlining the kernel into two launchers, and keeps the kernel too, so
+ * a body inlined into the kernel is optimised and compiled three times at the first launch;
+ * called, once. Measured on PoCL 3.1, AVX2 (AMD EPYC, Zen 3), docs/PERFORMANCE.md: the first
+ * launch of a specialised program (`clshade warm`) took 0.20 to 0.39 s instead of 0.50 to
+ * 0.92, and the bench scene's kernels ran as fast as before (alternating runs). The scalar
+ * shape (one sample per work-item, a GPU's) keeps it inlined: there a driver may vectorise
+ * across work-items, which a call would stop. */
+#if W > 1
+#define CLSHADE_BODY static __attribute__((noinline))
+#else
+#define CLSHADE_BODY CLSHADE_INLINE
+#endif
 
 #define CLSHADE_CAT_(a, b) a##b
 #define CLSHADE_CAT(a, b) CLSHADE_CAT_(a, b)

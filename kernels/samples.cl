@@ -292,17 +292,23 @@ CLSHADE_INLINE void store_outputs(__global OUT_T* restrict out_rgb,
 }
 
 /* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
-CLSHADE_INLINE int shade_samples(
-    const clshade_dispatch* args, const frame_t* frame_ptr, __global const IN_T* restrict px,
-    __global const IN_T* restrict py, __global const IN_T* restrict pz,
-    __global const IN_T* restrict nx_in, __global const IN_T* restrict ny_in,
-    __global const IN_T* restrict nz_in, __global const uint* restrict material_u32,
-    __global const ushort* restrict material_u16, __global const uchar* restrict mask,
-    __global const material_t* restrict materials, __global const light_t* restrict lights,
-    __global const uint* restrict tile_starts, __global const uint* restrict tile_lights,
-    __global OUT_T* restrict out_rgb, __global OUT_T* restrict out_ambient,
-    __global OUT_T* restrict out_diffuse, __global OUT_T* restrict out_specular,
-    __global const uint* restrict state, const ulong s, const int mode) {
+/* shade_samples' parameters but `mode`, as the kernels' wrappers below take them. */
+#define SAMPLES_PARAMETERS                                                                    \
+  const clshade_dispatch *args, const frame_t *frame_ptr, __global const IN_T *restrict px,   \
+      __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
+      __global const IN_T *restrict nx_in, __global const IN_T *restrict ny_in,               \
+      __global const IN_T *restrict nz_in, __global const uint *restrict material_u32,        \
+      __global const ushort *restrict material_u16, __global const uchar *restrict mask,      \
+      __global const material_t *restrict materials, __global const light_t *restrict lights, \
+      __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
+      __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
+      __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
+      __global const uint *restrict state, const ulong s
+#define SAMPLES_ARGUMENTS                                                                        \
+  args, frame_ptr, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
+      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state, s
+
+CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
   const frame_t frame = *frame_ptr;
   intv keep;
   int use_keep;
@@ -381,6 +387,11 @@ CLSHADE_INLINE int shade_samples(
 #define SHADE_ARGUMENTS                                                                        \
   &args, &frame, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
       lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state
+
+/* A work-item's samples in one mode, as a function of its own (CLSHADE_BODY, lanes.h): the
+ * mode a compile-time constant in each, as if inlined. */
+#define SHADE_SAMPLES_IN_MODE(name, mode) \
+  CLSHADE_BODY int name(SAMPLES_PARAMETERS) { return shade_samples(SAMPLES_ARGUMENTS, (mode)); }
 
 /* Nothing is shaded when device samples were checked and rejected. */
 #define REJECTED(args, state) \

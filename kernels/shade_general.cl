@@ -3,6 +3,9 @@
  * program listed them, so a specialised and a generic call give the same bits. */
 #include "samples.cl"
 
+SHADE_SAMPLES_IN_MODE(shade_general_mode, MODE_GENERAL)
+SHADE_SAMPLES_IN_MODE(shade_robust_mode, MODE_ROBUST)
+
 /* The work-items `shade` listed for this dispatch, each work-item taking every
  * get_global_size-th of the list: the host need not know how many there are to launch it. */
 __kernel void shade_general(SHADE_PARAMETERS) {
@@ -13,7 +16,6 @@ __kernel void shade_general(SHADE_PARAMETERS) {
     const ulong item = state[CLSHADE_STATE_LIST + k];
     if (item < first || item - first >= items) continue; /* another dispatch's */
     const ulong s = (item - first) * W;
-    if (!shade_samples(SHADE_ARGUMENTS, s, MODE_GENERAL))
-      shade_samples(SHADE_ARGUMENTS, s, MODE_ROBUST);
+    if (!shade_general_mode(SHADE_ARGUMENTS, s)) shade_robust_mode(SHADE_ARGUMENTS, s);
   }
 }
