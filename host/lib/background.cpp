@@ -230,39 +230,11 @@ ProgramEntry* BackgroundBuilds::take(const std::string& key) {
     state = job.state;
   }
   if (state != State::Done) return nullptr;
-  ProgramEntry* entry = nullptr;
-  if (job.by_process) {
-    // The helper stored it: a load of milliseconds, its kernel's work-group function included;
-    // or the driver's cache holds it, a build of tens of milliseconds.
-    entry = find_program(ctx_, job.build.entry, job.build.options);
-    if (!entry && job.in_driver_cache) {
-      try {
-        entry = &add_program(
-            ctx_, job.build.entry, job.build.options,
-            build_program(ctx_.context, ctx_.device, job.build.entry, job.build.options), false);
-      } catch (const Error&) {
-        entry = nullptr;
-      }
-    }
-    if (!entry) {
-      // The helper's program did not reach this process (another library version, say): build
-      // it on a thread instead.
-      job.by_process = false;
-      {
-        std::lock_guard<std::mutex> lock(done_mutex_);
-        job.state = State::Queued;
-      }
-      queue_.push_back(key);
-      pump();
-      return nullptr;
-    }
-  } else {
-    std::lock_guard<std::mutex> lock(done_mutex_);
-    entry = &ctx_.programs.insert_or_assign(key, std::move(*job.built)).first->second;
-    job.built.reset();
-  }
-  first_launch(ctx_, *entry, job.build.plan);
+  // Built, or loaded after the helper built it, and launched once, by a thread (start_thread):
+  // the calling thread only moves it into the table.
   std::lock_guard<std::mutex> lock(done_mutex_);
+  ProgramEntry* entry = &ctx_.programs.insert_or_assign(key, std::move(*job.built)).first->second;
+  job.built.reset();
   job.state = State::Taken;
   return entry;
 }
@@ -310,7 +282,7 @@ void BackgroundBuilds::start(const std::string& key, Job& job) {
     job.state = State::Failed;
     return;
   }
-  start_thread(key, job);
+  start_thread(key, job, Take::Build);
 }
 
 bool BackgroundBuilds::start_process(const std::string& key, Job& job,
@@ -380,11 +352,11 @@ void BackgroundBuilds::check_process(Job& job) {
   const bool stored = job.said.find("ok\n") != std::string::npos;
   const bool launched = job.said.find("launched\n") != std::string::npos;
   const bool failed = job.said.find("failed: ") != std::string::npos;
+  const bool ready = stored || (launched && driver_caches_builds(ctx_.info));
   {
     std::lock_guard<std::mutex> lock(done_mutex_);
-    if (stored || (launched && driver_caches_builds(ctx_.info))) {
+    if (ready) {
       job.in_driver_cache = !stored;
-      job.state = State::Done;
     } else if (!ended && !failed) {
       return;  // still building
     } else if (!failed && job.said.empty() && !job.resent) {
@@ -404,26 +376,42 @@ void BackgroundBuilds::check_process(Job& job) {
     }
   }
   // The helper goes on storing the program, if it has not yet; nobody needs to hear about it.
-  std::lock_guard<std::mutex> lock(helper.mutex);
-  helper.said.erase(job.id);
+  {
+    std::lock_guard<std::mutex> lock(helper.mutex);
+    helper.said.erase(job.id);
+  }
   job.helper.reset();
+  if (ready) start_thread(building_, job, Take::HelpersProgram);
 }
 
-void BackgroundBuilds::start_thread(const std::string& key, Job& job) {
+void BackgroundBuilds::start_thread(const std::string& key, Job& job, Take take) {
   job.by_process = false;
   // The thread reads the Context's OpenCL objects, which OpenCL lets threads share, and its
   // own queue; it writes only the job, under done_mutex_.
-  threads_.emplace_back([this, key, &job] {
+  const bool from_disk = take == Take::HelpersProgram && !job.in_driver_cache;
+  threads_.emplace_back([this, key, &job, take, from_disk] {
     std::optional<ProgramEntry> built;
     std::string error;
     try {
       ProgramEntry e;
       e.key = key;
       e.kernel_name = job.build.entry.substr(0, job.build.entry.rfind('.'));
-      e.program = build_program(ctx_.context, ctx_.device, job.build.entry, job.build.options);
+      // The helper's program: from clshade's cache where the helper has stored it, else built
+      // again, which the driver's own cache makes tens of milliseconds (a compile where the
+      // helper's program did not reach this process: another library version, say). Either
+      // way on this thread, not in the call that first uses it: measured with clshade-bench
+      // --specialisation on PoCL 3.1, AVX2 (AMD EPYC, Zen 3), the build took 36 to 66 ms of
+      // that call, whose frame took 3 to 17 ms otherwise.
+      std::optional<cl::Program> loaded;
+      if (from_disk) loaded = load_program(ctx_, job.build.entry, job.build.options);
+      e.program =
+          loaded ? std::move(*loaded)
+                 : build_program(ctx_.context, ctx_.device, job.build.entry, job.build.options);
       cl::CommandQueue queue = cl_call([&] { return cl::CommandQueue(ctx_.context, ctx_.device); });
       first_launch(ctx_, e, job.build.plan, &queue);
-      e.built_here = !disk_cache::directory().empty();
+      // The helper stores what it built; a compile of this process's own is stored from here.
+      e.built_here =
+          !disk_cache::directory().empty() && (take == Take::Build || (from_disk && !loaded));
       built = std::move(e);
     } catch (const std::exception& ex) {
       error = ex.what();

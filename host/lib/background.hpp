@@ -96,7 +96,9 @@ class BackgroundBuilds {
   void hand_over_queued();  // at the end: what is queued goes to the helper, if one can run
   void start(const std::string& key, Job& job);
   bool start_process(const std::string& key, Job& job, const BuilderSetting& setting);
-  void start_thread(const std::string& key, Job& job);
+  // What a thread does for a job: build it, or take over the program a helper has built.
+  enum class Take { Build, HelpersProgram };
+  void start_thread(const std::string& key, Job& job, Take take);
   void check_process(Job& job);
 
   Context::Impl& ctx_;

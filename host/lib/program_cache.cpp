@@ -157,10 +157,35 @@ bool has_nonce(const std::string& options) {
 
 }  // namespace
 
+std::optional<cl::Program> load_program(Context::Impl& ctx, const std::string& entry,
+                                        const std::string& options, double* seconds) {
+  if (seconds) *seconds = 0.0;
+  // A build nonce asks for a real compile, and its one-off key would only litter the directory.
+  const std::string dir = has_nonce(options) ? std::string() : disk_cache::directory();
+  if (dir.empty()) return std::nullopt;
+  const std::string key = program_key(ctx, entry, options);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<unsigned char> binary;
+  std::string why;
+  const disk_cache::LoadStatus status = disk_cache::load(dir, key, binary, &why);
+  if (status == disk_cache::LoadStatus::Missing) return std::nullopt;
+  std::optional<cl::Program> loaded;
+  if (status == disk_cache::LoadStatus::Loaded)
+    loaded = program_from_binary(ctx, options, binary, &why);
+  if (!loaded) {
+    // An invalid entry is rebuilt by get_program and overwritten.
+    disk_cache::count(disk_cache::Event::Rejected);
+    return std::nullopt;
+  }
+  const double t = seconds_since(t0);
+  disk_cache::count(disk_cache::Event::DiskLoad, t);
+  if (seconds) *seconds = t;
+  return loaded;
+}
+
 ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
                            double* seconds, ProgramOrigin* origin) {
-  const EntrySource& source = entry_source(entry);
-  std::string key = disk_cache::key_text(ctx.info, entry, source.hash, options);
+  std::string key = program_key(ctx, entry, options);
   if (seconds) *seconds = 0.0;
   auto it = ctx.programs.find(key);
   if (it != ctx.programs.end()) {
@@ -168,25 +193,8 @@ ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const s
     if (origin) *origin = ProgramOrigin::Memory;
     return &it->second;
   }
-  // A build nonce asks for a real compile, and its one-off key would only litter the directory.
-  const std::string dir = has_nonce(options) ? std::string() : disk_cache::directory();
-  if (dir.empty()) return nullptr;
-  const auto t0 = std::chrono::steady_clock::now();
-  std::vector<unsigned char> binary;
-  std::string why;
-  const disk_cache::LoadStatus status = disk_cache::load(dir, key, binary, &why);
-  if (status == disk_cache::LoadStatus::Missing) return nullptr;
-  std::optional<cl::Program> loaded;
-  if (status == disk_cache::LoadStatus::Loaded)
-    loaded = program_from_binary(ctx, options, binary, &why);
-  if (!loaded) {
-    // An invalid entry is rebuilt by get_program and overwritten.
-    disk_cache::count(disk_cache::Event::Rejected);
-    return nullptr;
-  }
-  const double t = seconds_since(t0);
-  disk_cache::count(disk_cache::Event::DiskLoad, t);
-  if (seconds) *seconds = t;
+  std::optional<cl::Program> loaded = load_program(ctx, entry, options, seconds);
+  if (!loaded) return nullptr;
   if (origin) *origin = ProgramOrigin::Disk;
   ProgramEntry made;
   made.key = key;

@@ -1,6 +1,7 @@
 // Building the shading program for a device, once per options string.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "context_impl.hpp"
@@ -19,6 +20,10 @@ enum class ProgramOrigin { Memory, Disk, Built };
 ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const std::string& options,
                            double* seconds = nullptr, ProgramOrigin* origin = nullptr);
 
+// The program from the on-disk cache alone, leaving the context's table as it is, so that any
+// thread may call it; nullopt when the cache does not hold it.
+std::optional<cl::Program> load_program(Context::Impl& ctx, const std::string& entry,
+                                        const std::string& options, double* seconds = nullptr);
 // find_program, else a build from source. Build failures throw OpenCLError carrying the build
 // log and the options. A program built from source is stored on disk by store_program, once
 // its kernel has been launched.
