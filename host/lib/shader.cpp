@@ -106,7 +106,7 @@ PlainChoice plain_program(Context::Impl& ctx, const Plan& plan, Specialise polic
       if (!ready) {
         const auto t0 = std::chrono::steady_clock::now();
         ready = builds.take(key);
-        seconds = seconds_since(t0);  // a load, or a build from the driver's cache
+        seconds = seconds_since(t0);  // loaded and launched on a thread: only moved in here
       }
     }
     if (ready) {
