@@ -291,23 +291,30 @@ CLSHADE_INLINE void store_outputs(__global OUT_T* restrict out_rgb,
   if (out_specular) store_rgb(out_specular, s, o->specular);
 }
 
-/* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
-/* shade_samples' parameters but `mode`, as the kernels' wrappers below take them. */
-#define SAMPLES_PARAMETERS                                                                    \
-  const clshade_dispatch *args, const frame_t *frame_ptr, __global const IN_T *restrict px,   \
-      __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
-      __global const IN_T *restrict nx_in, __global const IN_T *restrict ny_in,               \
-      __global const IN_T *restrict nz_in, __global const uint *restrict material_u32,        \
-      __global const ushort *restrict material_u16, __global const uchar *restrict mask,      \
-      __global const material_t *restrict materials, __global const light_t *restrict lights, \
-      __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
-      __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
-      __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
-      __global const uint *restrict state, const ulong s
-#define SAMPLES_ARGUMENTS                                                                        \
-  args, frame_ptr, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
-      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state, s
+/* The buffers of a work-item's samples, materials, lights, light lists, outputs and the call's
+ * `state` (laid out by CLSHADE_STATE_*, layout.h), in the order host/lib/dispatch.cpp binds
+ * them after the dispatch and the frame. Only the kernels write `state`: the work-item's
+ * functions take it const. */
+#define BUFFER_PARAMETERS(state_const)                                                          \
+  __global const IN_T *restrict px, __global const IN_T *restrict py,                           \
+      __global const IN_T *restrict pz, __global const IN_T *restrict nx_in,                    \
+      __global const IN_T *restrict ny_in, __global const IN_T *restrict nz_in,                 \
+      __global const uint *restrict material_u32, __global const ushort *restrict material_u16, \
+      __global const uchar *restrict mask, __global const material_t *restrict materials,       \
+      __global const light_t *restrict lights, __global const uint *restrict tile_starts,       \
+      __global const uint *restrict tile_lights, __global OUT_T *restrict out_rgb,              \
+      __global OUT_T *restrict out_ambient, __global OUT_T *restrict out_diffuse,               \
+      __global OUT_T *restrict out_specular, __global state_const uint *restrict state
+#define BUFFER_ARGUMENTS                                                                \
+  px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, lights, \
+      tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state
 
+/* shade_samples' parameters but `mode`, as the kernels' wrappers below take them too. */
+#define SAMPLES_PARAMETERS \
+  const clshade_dispatch *args, const frame_t *frame_ptr, BUFFER_PARAMETERS(const), const ulong s
+#define SAMPLES_ARGUMENTS args, frame_ptr, BUFFER_ARGUMENTS, s
+
+/* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
 CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
   const frame_t frame = *frame_ptr;
   intv keep;
@@ -371,22 +378,9 @@ CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
   return 1;
 }
 
-/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them; `state` is laid out
- * by CLSHADE_STATE_* (layout.h). */
-#define SHADE_PARAMETERS                                                                      \
-  const clshade_dispatch args, const frame_t frame, __global const IN_T *restrict px,         \
-      __global const IN_T *restrict py, __global const IN_T *restrict pz,                     \
-      __global const IN_T *restrict nx_in, __global const IN_T *restrict ny_in,               \
-      __global const IN_T *restrict nz_in, __global const uint *restrict material_u32,        \
-      __global const ushort *restrict material_u16, __global const uchar *restrict mask,      \
-      __global const material_t *restrict materials, __global const light_t *restrict lights, \
-      __global const uint *restrict tile_starts, __global const uint *restrict tile_lights,   \
-      __global OUT_T *restrict out_rgb, __global OUT_T *restrict out_ambient,                 \
-      __global OUT_T *restrict out_diffuse, __global OUT_T *restrict out_specular,            \
-      __global uint *restrict state
-#define SHADE_ARGUMENTS                                                                        \
-  &args, &frame, px, py, pz, nx_in, ny_in, nz_in, material_u32, material_u16, mask, materials, \
-      lights, tile_starts, tile_lights, out_rgb, out_ambient, out_diffuse, out_specular, state
+/* The kernels' parameters, in the order host/lib/dispatch.cpp binds them. */
+#define SHADE_PARAMETERS const clshade_dispatch args, const frame_t frame, BUFFER_PARAMETERS()
+#define SHADE_ARGUMENTS &args, &frame, BUFFER_ARGUMENTS
 
 /* A work-item's samples in one mode, as a function of its own (CLSHADE_BODY, lanes.h): the
  * mode a compile-time constant in each, as if inlined. */
