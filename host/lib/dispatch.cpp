@@ -22,10 +22,10 @@ std::size_t round_up(std::size_t n, std::size_t m) { return (n + m - 1) / m * m;
 
 std::size_t global_size(const Context::Impl& ctx, const Plan& plan, std::size_t work_items) {
   std::size_t global = round_up(work_items, plan.local_size);
-  // PoCL compiles a separate work-group function, about a second each, for grids narrower than
-  // 65535 work-items ("smallgrid") and for wider ones. On CPU devices every dispatch is at least
-  // that wide, so that one compiled function serves every call: the extra work-items return at
-  // once, about 0.2 ms for the 1024 work-groups of the smallest call.
+  // PoCL compiles a separate work-group function (0.2 to 0.4 s each on a 2-core AMD EPYC) for
+  // grids narrower than 65535 work-items ("smallgrid") and for wider ones. On CPU devices every
+  // dispatch is at least that wide, so that one compiled function serves every call: the extra
+  // work-items return at once, about 0.2 ms for the 1024 work-groups of the smallest call.
   if (ctx.info.is_cpu) global = std::max(global, round_up(kMinimumCpuGrid, plan.local_size));
   return global;
 }

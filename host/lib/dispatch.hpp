@@ -35,10 +35,11 @@ cl::Buffer call_state(Context::Impl& ctx, std::size_t work_items,
 cl::Kernel& kernel_of(ProgramEntry& entry);
 
 // Launches the program's kernel once over no samples, unless it has been launched in this
-// Context: PoCL compiles a kernel's work-group function at its first launch, about a second,
-// and this keeps that out of a dispatch that is being timed and in the binary stored
-// afterwards. Returns the seconds it took (0 when there was nothing to do). `queue`: another
-// queue of the Context's device (a background build's), else the Context's own.
+// Context: PoCL compiles a kernel's work-group function at its first launch (0.2 to 0.4 s on a
+// 2-core AMD EPYC, docs/PERFORMANCE.md), and this keeps that out of a dispatch that is being
+// timed and in the binary stored afterwards. Returns the seconds it took (0 when there was
+// nothing to do). `queue`: another queue of the Context's device (a background build's), else
+// the Context's own.
 double first_launch(Context::Impl& ctx, ProgramEntry& entry, const Plan& plan,
                     cl::CommandQueue* queue = nullptr);
 
