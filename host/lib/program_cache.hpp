@@ -24,6 +24,7 @@ ProgramEntry* find_program(Context::Impl& ctx, const std::string& entry, const s
 // thread may call it; nullopt when the cache does not hold it.
 std::optional<cl::Program> load_program(Context::Impl& ctx, const std::string& entry,
                                         const std::string& options, double* seconds = nullptr);
+
 // find_program, else a build from source. Build failures throw OpenCLError carrying the build
 // log and the options. A program built from source is stored on disk by store_program, once
 // its kernel has been launched.
