@@ -357,6 +357,8 @@ void BackgroundBuilds::check_process(Job& job) {
     std::lock_guard<std::mutex> lock(done_mutex_);
     if (ready) {
       job.in_driver_cache = !stored;
+      // A copy for the disk cache of what this process holds: nothing to take over.
+      if (job.build.store_only) job.state = State::Done;
     } else if (!ended && !failed) {
       return;  // still building
     } else if (!failed && job.said.empty() && !job.resent) {
@@ -381,7 +383,7 @@ void BackgroundBuilds::check_process(Job& job) {
     helper.said.erase(job.id);
   }
   job.helper.reset();
-  if (ready) start_thread(building_, job, Take::HelpersProgram);
+  if (ready && !job.build.store_only) start_thread(building_, job, Take::HelpersProgram);
 }
 
 void BackgroundBuilds::start_thread(const std::string& key, Job& job, Take take) {
