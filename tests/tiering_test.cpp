@@ -204,9 +204,6 @@ std::string this_process_tag() {
   return std::string("--for-pid") + '\0' + std::to_string(::getpid()) + '\0';
 }
 
-// The helper outlives a one-shot caller such as `clshade render ... | cat`: holding the caller's
-// standard streams, it kept such a pipe open until its compile ended, and the pipe's reader
-// waited seconds for a result that was long written. Its streams must be /dev/null.
 // Starts a cold compile of a new feature set on `ctx` in the background (so that its helper runs
 // a while) and returns this process's helpers whose command line also holds `also`, waiting up
 // to 10 s for one to show up.
@@ -227,6 +224,9 @@ std::vector<int> helpers_of_a_cold_build(Context& ctx, unsigned seed, const std:
   return helpers;
 }
 
+// The helper outlives a one-shot caller such as `clshade render ... | cat`: holding the caller's
+// standard streams, it kept such a pipe open until its compile ended, and the pipe's reader
+// waited seconds for a result that was long written. Its streams must be /dev/null.
 TEST(Tiering, TheHelperHoldsNoneOfTheCallersStandardStreams) {
   test::TempDir cache;
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
