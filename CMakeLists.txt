@@ -68,6 +68,7 @@ add_library(clshade
   host/lib/light_model.cpp
   host/lib/plan.cpp
   host/lib/pack.cpp
+  host/lib/power_fit.cpp
   host/lib/validate.cpp
   host/lib/stage.cpp
   host/lib/half_convert.cpp

@@ -90,13 +90,15 @@ typedef std::uint64_t clshade_u64;
   } NAME
 
 /* One material. Materials without a specular colour carry the shininess the host chose for
- * them (host/lib/pack.cpp), so that they never change which power path a work-item takes. */
-#define CLSHADE_DEFINE_MATERIAL(NAME, REAL)             \
-  typedef struct {                                      \
-    REAL ambient_r, ambient_g, ambient_b, shininess;    \
-    REAL diffuse_r, diffuse_g, diffuse_b, reserved0;    \
-    REAL specular_r, specular_g, specular_b, reserved1; \
-    REAL emission_r, emission_g, emission_b, reserved2; \
+ * them (host/lib/pack.cpp), so that they never change which power path a work-item takes.
+ * pow_fit_c1..c3: Precision::Fast's cubic for a non-integer shininess (host/lib/power_fit.hpp,
+ * kernels/math_fast.cl); all 0 where the power is taken another way, and in the other modes. */
+#define CLSHADE_DEFINE_MATERIAL(NAME, REAL)              \
+  typedef struct {                                       \
+    REAL ambient_r, ambient_g, ambient_b, shininess;     \
+    REAL diffuse_r, diffuse_g, diffuse_b, pow_fit_c1;    \
+    REAL specular_r, specular_g, specular_b, pow_fit_c2; \
+    REAL emission_r, emission_g, emission_b, pow_fit_c3; \
   } NAME
 
 /* Values that are the same for every sample of a dispatch. The kernels shade the positions

@@ -10,7 +10,8 @@
  *   -DCLSHADE_PRECISION=<0|1|2>   reference (double), precise, fast
  *   -DCLSHADE_HALF_STORAGE        positions, normals and outputs stored as 16-bit halves
  * and, for the specialised kernel (host/lib/plan.cpp), CLSHADE_SPECIALISED, CLSHADE_SPEC,
- * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM), CLSHADE_AMBIENT,
+ * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM, and in the fast precision
+ * CLSHADE_SPLIT_N for one shared non-integer shininess the host fitted), CLSHADE_AMBIENT,
  * CLSHADE_GROUP_COUNT and CLSHADE_LIGHT_GROUPS(X) = X(group, kind, form, cone, ranged) for each
  * light group, in packing order. */
 #ifndef CLSHADE_SAMPLES_CL
@@ -229,6 +230,7 @@ CLSHADE_INLINE int lane_keep(const clshade_dispatch* args, __global const IN_T* 
 typedef struct {
   rgbv ka, kd, ks, ke;
   realv shininess;
+  REAL fit_c1, fit_c2, fit_c3; /* the material's pow_fit_c*: one material only, else 0 */
 } material_lanes_t;
 
 CLSHADE_INLINE material_lanes_t lane_materials(__global const material_t* restrict materials,
@@ -241,8 +243,12 @@ CLSHADE_INLINE material_lanes_t lane_materials(__global const material_t* restri
     k.ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
     k.ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
     k.shininess = (realv)m.shininess;
+    k.fit_c1 = m.pow_fit_c1;
+    k.fit_c2 = m.pow_fit_c2;
+    k.fit_c3 = m.pow_fit_c3;
     return k;
   }
+  k.fit_c1 = k.fit_c2 = k.fit_c3 = (REAL)0;
   /* Lane by lane, in a loop kept rolled. */
   uint ids[W];
   STOREV(id, ids);
@@ -360,6 +366,17 @@ CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
     smp.power_kind = power_kind(smp.shininess, POW_CLASS);
     smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
     smp.shininess_u = CONVERT_UINTV(smp.shininess);
+#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+    /* The host fitted this shininess (it never fits an integer one): the lanes share one
+     * material, hence one non-integer exponent. */
+    if (smp.power_kind == POWER_ANY && k.fit_c1 != 0.0f) {
+      smp.power_kind = POWER_SPLIT;
+      smp.shininess_int = (uint)LANE0(smp.shininess);
+      smp.fit_c1 = k.fit_c1;
+      smp.fit_c2 = k.fit_c2;
+      smp.fit_c3 = k.fit_c3;
+    }
+#endif
 
     /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
     const ulong tile_row =

@@ -6,14 +6,17 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <string>
 #include <vector>
 
 #include "clshade/clshade.hpp"
 #include "clshade/opencl_interop.hpp"
+#include "power_fit.hpp"
 #include "program_cache.hpp"
 
 namespace clshade {
@@ -54,6 +57,11 @@ __kernel void test_float_to_half(__global const float* x, __global ushort* h) {
 __kernel void test_pow01(__global const float* x, __global const float* p, __global float* y) {
   const size_t i = get_global_id(0);
   vstore16(clshade_pow01(vload16(i, x), vload16(i, p)), i, y);
+}
+/* c: the integer part of the exponent, then the fit's c1, c2, c3 */
+__kernel void test_pow_split(__global const float* x, __global const float* c, __global float* y) {
+  const size_t i = get_global_id(0);
+  vstore16(pow_split(vload16(i, x), (uint)c[0], c[1], c[2], c[3]), i, y);
 }
 )CLC";
 
@@ -241,6 +249,74 @@ TEST_P(KernelMath, Pow01RelativeErrorWhereTheResultMatters) {
   std::printf("pow01 (%s): max relative error %.3g at x = %.9g, p = %g\n", to_string(GetParam()),
               e.max_rel, e.at, e.max_abs);
 }
+
+// Precision::Fast's power of a non-integer shininess from p of about 22 up to 512
+// (host/lib/power_fit.hpp): x^n by squaring times the host's cubic fit of x^f. Only the fast
+// kernels take it, so the test runs in that mode only (FastPower below).
+class FastPower : public KernelMath {};
+
+TEST_P(FastPower, FitIsMadeOnlyWhereItBeatsTheOtherPaths) {
+  // Integers take the exact squaring path; below about 22 the interval where x^p matters is too
+  // wide for a cubic; from 512 on the integer part has more bits than the squaring loop.
+  for (float p :
+       {0.0f, 1.0f, 32.0f, 256.0f, 0.25f, 1.5f, 8.5f, 16.5f, 20.5f, 512.5f, 1000.7f, 1e6f, -3.5f,
+        std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
+    const std::array<float, 3> c = fast_power_fit(p);
+    EXPECT_EQ(c[0], 0.0f) << "p = " << p;
+    EXPECT_EQ(c[1], 0.0f) << "p = " << p;
+    EXPECT_EQ(c[2], 0.0f) << "p = " << p;
+  }
+  for (float p : {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f})
+    EXPECT_GT(fast_power_fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
+}
+
+TEST_P(FastPower, SplitPowerRelativeErrorWhereTheResultMatters) {
+  double worst = 0, worst_p = 0;
+  for (float p : {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f}) {
+    const std::array<float, 3> c = fast_power_fit(p);
+    ASSERT_GT(c[0], 0.0f) << "p = " << p;
+    const unsigned n = static_cast<unsigned>(std::floor(p));
+    std::vector<float> x;
+    for (int i = 0; i <= 200000; ++i) {
+      const double t = static_cast<double>(i) / 200000.0;  // log-spaced in [1e-6, 1]
+      x.push_back(static_cast<float>(std::pow(10.0, -6.0 * t * t)));
+    }
+    x.push_back(0.0f);
+    x.push_back(1.0f);
+    const std::vector<float> r =
+        run("test_pow_split", x, {static_cast<float>(n), c[0], c[1], c[2]});
+    // The fit's own 2^-12 (measured by the host on a grid, in the same float arithmetic), plus
+    // the squarings: x^(2^k) by k squarings carries about 2^k roundings of 2^-24, and the product
+    // of at most nine of them at most n + 9, and q's four roundings.
+    const double bound = kPowerFitMaxRelativeError + (n + 16) * std::ldexp(1.0, -24);
+    double max_rel = 0;
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      ASSERT_TRUE(r[i] >= 0.0f && r[i] <= 1.0f) << x[i] << "^" << p << " = " << r[i];
+      if (x[i] == 0.0f) {
+        ASSERT_EQ(r[i], 0.0f) << "0^p = 0";
+        continue;
+      }
+      if (x[i] == 1.0f) {
+        ASSERT_EQ(r[i], 1.0f) << "1^p = 1: the highlight's peak is exact";
+        continue;
+      }
+      const double want = std::pow(static_cast<double>(x[i]), static_cast<double>(p));
+      if (want < std::ldexp(1.0, -20)) {
+        ASSERT_LE(std::abs(r[i] - want), std::ldexp(1.0, -20)) << x[i] << "^" << p;
+        continue;
+      }
+      max_rel = std::max(max_rel, std::abs(r[i] - want) / want);
+    }
+    EXPECT_LE(max_rel, bound) << "p = " << p;
+    if (max_rel > worst) worst = max_rel, worst_p = p;
+  }
+  std::printf("pow_split: max relative error %.3g at p = %g\n", worst, worst_p);
+}
+
+INSTANTIATE_TEST_SUITE_P(FastMode, FastPower, testing::Values(Precision::Fast),
+                         [](const testing::TestParamInfo<Precision>& info) {
+                           return to_string(info.param);
+                         });
 
 std::vector<float> log_spaced(double lo_exp, double hi_exp, int count) {
   std::vector<float> x;

@@ -16,7 +16,7 @@ namespace {
 // Random scenes across the feature combinations: each light kind alone and mixed, every
 // attenuation form, ranges, the three specular cases, integer (one or several) and non-integer
 // shininess, one material or a table, ambient light colours or none.
-Scene combination_scene(int combo, std::mt19937& rng, int* materials, bool lit) {
+Scene combination_scene(int combo, std::mt19937& rng, int* materials, bool lit, float shininess) {
   const Vec3 forms[] = {{1, 0, 0}, {2, 0, 0}, {0.5f, 0.3f, 0}, {0, 0, 1}, {1, 0.1f, 0.01f}};
   const int kinds = combo % 7 + 1;  // bit 0 directional, bit 1 point, bit 2 spot
   test::SceneRecipe r;
@@ -39,6 +39,7 @@ Scene combination_scene(int combo, std::mt19937& rng, int* materials, bool lit) 
     if (power == 0) m.shininess = 24;
     if (power == 1) m.shininess = std::round(m.shininess);
     if (combo % 5 == 4) m.specular = {0, 0, 0};  // matte
+    if (shininess > 0) m.shininess = shininess;
   }
   if (power == 0 && d.materials.size() > 1) d.materials[1].specular = {0, 0, 0};
   return Scene(d);
@@ -50,11 +51,12 @@ struct Mode {
   bool half;
 };
 
-void expect_identical(int combo, const Mode& mode, bool lit = true) {
+// `shininess` > 0 replaces every material's.
+void expect_identical(int combo, const Mode& mode, bool lit = true, float shininess = 0) {
   Shader shader(test::context());
   std::mt19937 rng(52 + combo);
   int materials = 0;
-  const Scene scene = combination_scene(combo, rng, &materials, lit);
+  const Scene scene = combination_scene(combo, rng, &materials, lit, shininess);
   // 517: the vector kernel's last work-item is short.
   SampleBuffer s = test::random_samples(rng, 517, materials);
   const std::size_t n = s.size();
@@ -103,6 +105,19 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsInEveryMode) {
         if (half && p == Precision::Reference) continue;
         for (int combo : {5, 10}) expect_identical(combo, {p, shape, half});
       }
+}
+
+// Fast's power of one non-integer shininess that the host fits (host/lib/power_fit.hpp): the
+// specialised kernel squares for its integer part in straight-line code (CLSHADE_SPLIT_N), the
+// generic one in a loop over the bits of the material's; the same products in the same order.
+// Combinations 3 and 6 have one material (the split power's case), 10 four materials of the same
+// shininess (work-items whose lanes share one of them take it, the others exp2 and log2).
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithFastsSplitPower) {
+  for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
+    for (bool half : {false, true})
+      for (float shininess : {31.5f, 100.3f})
+        for (int combo : {3, 6, 10})
+          expect_identical(combo, {Precision::Fast, shape, half}, true, shininess);
 }
 
 // A scene without lights: the generic kernel skips the samples' geometry then, as the specialised

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "clshade/errors.hpp"
+#include "power_fit.hpp"
 
 namespace clshade {
 
@@ -19,6 +20,7 @@ static_assert(offsetof(clshade_light_f64, att_q) == 128, "light layout");
 static_assert(offsetof(clshade_light_f64, kind) == 160, "light layout");
 static_assert(sizeof(clshade_material_f32) == 64, "material layout");
 static_assert(offsetof(clshade_material_f32, emission_r) == 48, "material layout");
+static_assert(offsetof(clshade_material_f32, pow_fit_c1) == 28, "material layout");
 static_assert(sizeof(clshade_material_f64) == 128, "material layout");
 static_assert(sizeof(clshade_frame_f32) == 48, "frame layout");
 static_assert(offsetof(clshade_frame_f32, origin_x) == 32, "frame layout");
@@ -76,7 +78,7 @@ std::vector<unsigned char> pack_lights(const Scene& scene, const LightModel& mod
 }
 
 template <typename MaterialT>
-std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& power) {
+std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& power, bool fast) {
   std::vector<unsigned char> out;
   for (const Material& m : scene.materials()) {
     MaterialT p{};
@@ -95,9 +97,13 @@ std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& 
     const bool has_specular = m.specular[0] > 0 || m.specular[1] > 0 || m.specular[2] > 0;
     // A material without a specular colour multiplies its power by 0: give it the shininess
     // the others share, so that it never sends a work-item down another power path.
-    p.shininess = (!has_specular && power.uniform_shininess)
-                      ? static_cast<float>(*power.uniform_shininess)
-                      : m.shininess;
+    p.shininess = (!has_specular && power.common_shininess) ? *power.common_shininess : m.shininess;
+    if (fast) {
+      const std::array<float, 3> c = fast_power_fit(static_cast<float>(p.shininess));
+      p.pow_fit_c1 = c[0];
+      p.pow_fit_c2 = c[1];
+      p.pow_fit_c3 = c[2];
+    }
     append(out, p);
   }
   return out;
@@ -131,11 +137,11 @@ PackedScene pack_scene(const Scene& scene, const LightModel& lights, Precision p
   const PowerModel power = power_model(scene);
   if (p.double_precision) {
     p.lights = pack_lights<clshade_light_f64, double>(scene, lights, scene_origin);
-    p.materials = pack_materials<clshade_material_f64>(scene, power);
+    p.materials = pack_materials<clshade_material_f64>(scene, power, false);
     p.frame = pack_frame<clshade_frame_f64>(scene, scene_origin, device_origin);
   } else {
     p.lights = pack_lights<clshade_light_f32, float>(scene, lights, scene_origin);
-    p.materials = pack_materials<clshade_material_f32>(scene, power);
+    p.materials = pack_materials<clshade_material_f32>(scene, power, precision == Precision::Fast);
     p.frame = pack_frame<clshade_frame_f32>(scene, scene_origin, device_origin);
   }
   clshade_dispatch& d = p.dispatch;

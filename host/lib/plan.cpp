@@ -6,6 +6,7 @@
 
 #include "clshade/errors.hpp"
 #include "layout.h"
+#include "power_fit.hpp"
 
 namespace clshade {
 
@@ -49,6 +50,7 @@ PowerModel power_model(const Scene& scene) {
   }
   if (!any) return p;  // CLSHADE_SPEC_NONE: no power anywhere
   p.spec = scene.specular_model() == SpecularModel::Blinn ? CLSHADE_SPEC_BLINN : CLSHADE_SPEC_PHONG;
+  if (same) p.common_shininess = *common;
   if (integer && same) {
     p.pow_class = CLSHADE_POW_UNIFORM;
     p.uniform_shininess = static_cast<unsigned>(*common);
@@ -74,6 +76,11 @@ std::string KernelConfig::build_options() const {
   os << " -DCLSHADE_SPECIALISED -DCLSHADE_SPEC=" << kSpecNames[power.spec]
      << " -DCLSHADE_POW=" << kPowNames[power.pow_class];
   if (power.uniform_shininess) os << " -DCLSHADE_SHININESS=" << *power.uniform_shininess << "u";
+  // Fast's split power of a shared non-integer shininess: its integer part, squared in
+  // straight-line code.
+  if (precision == Precision::Fast && power.pow_class == CLSHADE_POW_ANY &&
+      power.common_shininess && fast_power_fit(*power.common_shininess)[0] != 0.0f)
+    os << " -DCLSHADE_SPLIT_N=" << static_cast<unsigned>(*power.common_shininess) << "u";
   os << " -DCLSHADE_AMBIENT=" << (ambient ? 1 : 0) << " -DCLSHADE_GROUP_COUNT=" << groups.size()
      << "u -DCLSHADE_LIGHT_GROUPS(X)=";
   // X(group, kind, form, cone, ranged) for each group; no spaces (options split on them).

@@ -23,6 +23,9 @@ struct PowerModel {
   // specular colour are packed with it too (pack.cpp), so that no work-item's power path
   // depends on them.
   std::optional<unsigned> uniform_shininess;
+  // The shininess every specular material has, integer or not; materials without a specular
+  // colour are packed with it as well.
+  std::optional<float> common_shininess;
 };
 PowerModel power_model(const Scene& scene);
 

@@ -1,0 +1,32 @@
+// Precision::Fast's power for a non-integer shininess p = n + f (n = floor(p)): x^p is taken as
+// x^n, by repeated squaring, times a cubic q(x) = 1 + t (c1 + t (c2 + t c3)), t = x - 1, that
+// the host fits to x^f (kernels/math_fast.cl, clshade_pow_split). The fit only needs to hold
+// where x^p matters, x^p >= 2^-20, and that interval shrinks towards x = 1 as p grows: from
+// p of about 22 on a cubic meets fast's error budget, and it replaces exp2(p log2 x) (two
+// range reductions and two polynomials) by a few multiplications.
+#pragma once
+
+#include <array>
+
+namespace clshade {
+
+// The relative error a fit may have over [2^(-20/p), 1], measured on the host in float
+// arithmetic as the kernel evaluates it; a fit above it is not used.
+constexpr double kPowerFitMaxRelativeError = 1.0 / 4096;
+
+// {c1, c2, c3}, or {0, 0, 0} where this power is better taken another way: an integer p (exact
+// repeated squaring), p of 512 or more (n needs more bits than the squaring loop takes), or a
+// p too small for a cubic to reach kPowerFitMaxRelativeError. c1 > 0 whenever a fit is used.
+std::array<float, 3> fast_power_fit(float shininess);
+
+// The largest relative error of x^n q(x) against x^p in double where x^p >= 2^-20, over a fine
+// grid and evaluated in float as the kernel does; also the largest absolute error below 2^-20
+// and whether q stays in [0, 1] on [0, 1]. For the fit's own check and for tests.
+struct PowerFitError {
+  double max_relative = 0;  // where x^p >= 2^-20
+  double max_absolute = 0;  // where x^p < 2^-20
+  bool q_in_unit_interval = true;
+};
+PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c);
+
+}  // namespace clshade
