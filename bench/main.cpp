@@ -169,12 +169,22 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
       opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
   for (Result& r : rows) {
     if (r.kind != "clshade" || r.precision != "fast") continue;
+    // The library fits a non-integer shininess from about 22 on (host/lib/power_fit.hpp).
+    if (!integer_shininess && opt.shininess >= 22.0f && opt.shininess < 512.0f) {
+      r.notes.push_back(
+          "at a non-integer shininess p = n + f from about 22 to 512 fast takes x^n by squaring "
+          "times a cubic the host fitted to x^f (2^-12 relative where x^p >= 2^-20), where "
+          "precise takes exp2(p log2 x); the rest of the light's arithmetic is precise's but "
+          "for the attenuation reciprocal's Newton step, so fast cannot be faster than at the "
+          "integer p = n");
+      continue;
+    }
     if (!integer_shininess) {
       r.notes.push_back(
-          "at a non-integer shininess fast saves the length of its exp2 and log2 polynomials, "
-          "which are the shortest that keep its bound (x^p's relative error reaches 6.4e-4 of "
-          "the 1e-3 allowed, at p = 1000.7: tests/math_test.cpp); the rest of the light's "
-          "arithmetic is precise's");
+          "at a non-integer shininess below about 22 or from 512 on fast saves the length of "
+          "its exp2 and log2 polynomials, which are the shortest that keep its bound (x^p's "
+          "relative error reaches 6.4e-4 of the 1e-3 allowed, at p = 1000.7: "
+          "tests/math_test.cpp); the rest of the light's arithmetic is precise's");
       continue;
     }
     r.notes.push_back(
