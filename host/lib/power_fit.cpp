@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <mutex>
+#include <unordered_map>
 
 #include "layout.h"
 
@@ -10,7 +14,7 @@ namespace clshade {
 namespace {
 
 constexpr double kMatters = 0x1p-20;  // below this a power is under every output bound's floor
-constexpr int kGrid = 4096;
+constexpr int kGrid = 1024;  // q - x^f has a handful of extrema: far finer than they are apart
 
 // x^n by the kernel's repeated squaring (model.cl, powi_uniform), in float.
 float powi_float(float x, unsigned n) {
@@ -22,7 +26,7 @@ float powi_float(float x, unsigned n) {
   return r;
 }
 
-// q(x) as kernels/math_fast.cl evaluates it.
+// q(x) as kernels/model.cl (pow_split) evaluates it.
 float q_float(float x, const std::array<float, 3>& c) {
   const float t = x - 1.0f;
   const float h = std::fma(t, std::fma(t, c[2], c[1]), c[0]);
@@ -63,7 +67,9 @@ PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c) {
   return e;
 }
 
-std::array<float, 3> fast_power_fit(float shininess) {
+namespace {
+
+std::array<float, 3> fit(float shininess) {
   const std::array<float, 3> none{0.0f, 0.0f, 0.0f};
   const double p = shininess;
   if (!(p > 0) || p >= 2.0 * CLSHADE_POW_MAX_INTEGER || p == std::floor(p)) return none;
@@ -91,6 +97,28 @@ std::array<float, 3> fast_power_fit(float shininess) {
   if (!(e.max_relative <= kPowerFitMaxRelativeError) || !(e.max_absolute <= kMatters) ||
       !e.q_in_unit_interval)
     return none;
+  return c;
+}
+
+}  // namespace
+
+std::array<float, 3> fast_power_fit(float shininess) {
+  // Every fast call packs its materials and names its program with the fits: each distinct
+  // shininess is fitted (and checked, about 0.2 ms) once per process. Leaked on purpose, so
+  // that no call made during static destruction finds it gone.
+  static std::mutex mutex;
+  static auto* memo = new std::unordered_map<std::uint32_t, std::array<float, 3>>();
+  std::uint32_t key;
+  std::memcpy(&key, &shininess, sizeof key);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    const auto it = memo->find(key);
+    if (it != memo->end()) return it->second;
+  }
+  const std::array<float, 3> c = fit(shininess);
+  std::lock_guard<std::mutex> lock(mutex);
+  if (memo->size() >= 4096) memo->clear();  // a bound for programs that try many exponents
+  memo->emplace(key, c);
   return c;
 }
 

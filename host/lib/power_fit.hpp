@@ -1,6 +1,6 @@
 // Precision::Fast's power for a non-integer shininess p = n + f (n = floor(p)): x^p is taken as
 // x^n, by repeated squaring, times a cubic q(x) = 1 + t (c1 + t (c2 + t c3)), t = x - 1, that
-// the host fits to x^f (kernels/math_fast.cl, clshade_pow_split). The fit only needs to hold
+// the host fits to x^f (kernels/model.cl, pow_split). The fit only needs to hold
 // where x^p matters, x^p >= 2^-20, and that interval shrinks towards x = 1 as p grows: from
 // p of about 22 on a cubic meets fast's error budget, and it replaces exp2(p log2 x) (two
 // range reductions and two polynomials) by a few multiplications.
@@ -17,6 +17,7 @@ constexpr double kPowerFitMaxRelativeError = 1.0 / 4096;
 // {c1, c2, c3}, or {0, 0, 0} where this power is better taken another way: an integer p (exact
 // repeated squaring), p of 512 or more (n needs more bits than the squaring loop takes), or a
 // p too small for a cubic to reach kPowerFitMaxRelativeError. c1 > 0 whenever a fit is used.
+// Remembered per shininess; safe to call from any thread.
 std::array<float, 3> fast_power_fit(float shininess);
 
 // The largest relative error of x^n q(x) against x^p in double where x^p >= 2^-20, over a fine
