@@ -524,10 +524,11 @@ std::vector<Frame> sweep_frames() {
 }
 
 // Samples whose x = R.e (Phong) falls with 1 - x spaced evenly up to 200 / p, so that x^p goes
-// from 1 to e^-200 (below FLT_MIN): a light straight above the sample plane, n = up, the eye 4
-// above the origin, the sample at radius r sees R.e = cos(atan(r / 4)); Blinn's n.h is the cosine
-// of half that angle. Neighbouring samples are at least 50 ulp of 1 apart in x, more than the
-// rounding of x, so a correct kernel is monotone along the sweep.
+// from 1 to e^-200 (below FLT_MIN), or for p below 200 down to x = 0.001: a light straight above
+// the sample plane, n = up, the eye 4 above the origin, the sample at radius r sees R.e =
+// cos(atan(r / 4)); Blinn's n.h is the cosine of half that angle. Neighbouring samples are at least
+// 50 ulp of 1 apart in x, more than the rounding of x, so a correct kernel is monotone along the
+// sweep.
 struct Sweep {
   Vec3 eye, up;
   std::vector<Sample> cases;
@@ -536,20 +537,21 @@ struct Sweep {
 Sweep highlight_sweep(double p, const Frame& f, int steps = 64) {
   Sweep w{f(0, 0, 4), f(0, 0, 1), {}};
   for (int k = 0; k <= steps; ++k) {
-    const double u = 200.0 / p * k / steps;
+    const double u = std::min(200.0 / p, 0.999) * k / steps;
     w.cases.push_back({f(4.0 * std::tan(std::acos(1.0 - u)), 0, 0), f(0, 0, 1)});
   }
   return w;
 }
 
-TEST_P(Extremes, HighShininessSweepIsFiniteMonotoneAndBelowKsC) {
+void sweep_is_finite_monotone_and_below_ks_c(const ExtremesBase& t,
+                                             const std::vector<float>& exponents) {
   for (const Frame& f : sweep_frames()) {
     for (SpecularModel model : {SpecularModel::Phong, SpecularModel::Blinn}) {
-      for (float p : {1e3f, 3162.5f, 1e4f, 1e5f, 1e6f}) {
+      for (float p : exponents) {
         const Sweep w = highlight_sweep(p, f);
         const Material m = material(kZero, kZero, {1, 1, 1}, p);
         const Scene scene = make_scene(w.eye, {m}, {directional(w.up)}, model);
-        const auto runs = shade(scene, w.cases);
+        const auto runs = t.shade(scene, w.cases);
         std::size_t failures = 0;
         for (const Shaded& r : runs) {
           for (std::size_t i = 0; i < r.size(); ++i) {
@@ -566,6 +568,10 @@ TEST_P(Extremes, HighShininessSweepIsFiniteMonotoneAndBelowKsC) {
       }
     }
   }
+}
+
+TEST_P(Extremes, HighShininessSweepIsFiniteMonotoneAndBelowKsC) {
+  sweep_is_finite_monotone_and_below_ks_c(*this, {1e3f, 3162.5f, 1e4f, 1e5f, 1e6f});
 }
 
 void high_shininess_sweep_within_bound(const ExtremesBase& t, SpecularModel model,
@@ -585,6 +591,18 @@ void high_shininess_sweep_within_bound(const ExtremesBase& t, SpecularModel mode
 }
 
 const std::vector<float> kUpTo1e4 = {1e3f, 3162.5f, 1e4f};
+// Fast's split power takes the non-integer exponents from about 22 to 512
+// (host/lib/power_fit.hpp): the same sweeps there, from the peak to e^-200, in every mode.
+const std::vector<float> kSplitPowerRange = {22.5f, 31.5f, 100.3f, 255.5f, 511.9f};
+
+TEST_P(Extremes, NonIntegerShininessOfTheSplitPowerRangeIsFiniteMonotoneAndBelowKsC) {
+  sweep_is_finite_monotone_and_below_ks_c(*this, kSplitPowerRange);
+}
+
+TEST_P(Extremes, NonIntegerShininessOfTheSplitPowerRangeIsWithinTheBound) {
+  high_shininess_sweep_within_bound(*this, SpecularModel::Phong, kSplitPowerRange);
+  high_shininess_sweep_within_bound(*this, SpecularModel::Blinn, kSplitPowerRange);
+}
 const std::vector<float> k1e5To1e6 = {1e5f, 1e6f};
 
 TEST_P(Extremes, PhongHighShininessUpTo1e4IsWithinTheBound) {
