@@ -33,7 +33,14 @@ float q_float(float x, const std::array<float, 3>& c) {
   return std::fma(t, h, 1.0f);
 }
 
-}  // namespace
+// The largest relative error of x^n q(x) against x^p in double where x^p >= 2^-20, over a fine
+// grid and evaluated in float as the kernel does; also the largest absolute error below 2^-20
+// and whether q stays in [0, 1] on [0, 1].
+struct PowerFitError {
+  double max_relative = 0;  // where x^p >= 2^-20
+  double max_absolute = 0;  // where x^p < 2^-20
+  bool q_in_unit_interval = true;
+};
 
 PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c) {
   PowerFitError e;
@@ -66,8 +73,6 @@ PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c) {
   }
   return e;
 }
-
-namespace {
 
 std::array<float, 3> fit(float shininess) {
   const std::array<float, 3> none{0.0f, 0.0f, 0.0f};

@@ -20,14 +20,4 @@ constexpr double kPowerFitMaxRelativeError = 1.0 / 4096;
 // Remembered per shininess; safe to call from any thread.
 std::array<float, 3> fast_power_fit(float shininess);
 
-// The largest relative error of x^n q(x) against x^p in double where x^p >= 2^-20, over a fine
-// grid and evaluated in float as the kernel does; also the largest absolute error below 2^-20
-// and whether q stays in [0, 1] on [0, 1]. For the fit's own check and for tests.
-struct PowerFitError {
-  double max_relative = 0;  // where x^p >= 2^-20
-  double max_absolute = 0;  // where x^p < 2^-20
-  bool q_in_unit_interval = true;
-};
-PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c);
-
 }  // namespace clshade
