@@ -79,6 +79,7 @@ add_library(clshade
   host/lib/shader.cpp
   host/lib/interop.cpp
   host/lib/background.cpp
+  host/lib/helper_process.cpp
   host/lib/builder_setting.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp

@@ -109,6 +109,10 @@ Options parse_options(const std::vector<std::string>& args) {
       o.peers = false;
       continue;
     }
+    if (a == "--cold-builder") {
+      o.cold_builder = true;
+      continue;
+    }
     if (a == "--specialisation") {
       o.specialisation = true;
       continue;
@@ -141,6 +145,8 @@ Options parse_options(const std::vector<std::string>& args) {
     throw UsageError(std::string("--cull-threshold does not combine with --") +
                      (o.culling ? "culling, which sweeps its own thresholds"
                                 : "specialisation, whose families are measured unculled"));
+  if (o.cold_builder && !o.specialisation)
+    throw UsageError("--cold-builder only applies to --specialisation");
   if (!o.culling) {
     for (const char* study_option : {"image", "table-image", "target-lights", "light-counts"}) {
       if (values.count(study_option))
@@ -277,6 +283,10 @@ std::string usage_text() {
         "                         times and break-even frames (default 1048576 samples and\n"
         "                         precise only; --lights, --shininess, --specular-model do not\n"
         "                         apply; the disk cache is a temporary directory for the run)\n"
+        "  --cold-builder         --specialisation: the background builder starts at the first\n"
+        "                         build that needs it (default: with the run's Context, by\n"
+        "                         Context::start_background_builder, as an interactive\n"
+        "                         application starts it)\n"
         "  --cull-threshold T     shade every clshade measurement culled at T (finite, >= 0;\n"
         "                         ShadeOptions::cull_threshold) and, in the same rounds,\n"
         "                         unculled: each row carries both; rates are then whole\n"

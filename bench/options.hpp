@@ -45,6 +45,10 @@ struct Options {
   // families fix their own scenes; the sample count defaults to kSpecialisationSamples and the
   // modes to precise.
   bool specialisation = false;
+  // --cold-builder: the study leaves the background builder to start at the first build that
+  // needs it, as a process that never calls Context::start_background_builder does; by default
+  // the study starts it with its Context, as an interactive application does at start-up.
+  bool cold_builder = false;
   // --cull-threshold T: every clshade measurement shades with ShadeOptions::cull_threshold = T
   // and, in the same rounds, unculled, so each row carries both (the peers cannot cull).
   std::optional<double> cull_threshold;

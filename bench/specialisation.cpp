@@ -371,6 +371,15 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   TemporaryCaches caches;
   Context context(opt.device);
   const DeviceInfo& dev = context.device();
+  // As an interactive application does at start-up, before the families' builds: the helper's
+  // own start-up (the driver's first compile of a process) is then nobody's time to the
+  // specialised kernel. The run waits for it, so that it does not share the cores with the
+  // first cold build measured.
+  std::optional<double> builder_start_seconds;
+  if (!opt.cold_builder) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (context.start_background_builder(120.0)) builder_start_seconds = seconds_since(t0);
+  }
   const std::size_t n = opt.samples;
   const BenchSamples samples = make_bench_samples(n);
   const std::vector<FamilyScene> scenes = family_scenes();
@@ -403,6 +412,9 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
 
   RunInfo info;
   info.header = study_header(study, dev, cmdline, build_shader, caches, roof, refs);
+  info.header["builder_started_ahead"] = builder_start_seconds.has_value();
+  info.header["builder_start_seconds"] =
+      builder_start_seconds ? Json(*builder_start_seconds) : Json(nullptr);
   info.targets = evaluate_targets(rows, opt.modes);
   emit_run(std::cout, info, results, opt.json, opt.csv, seconds_since(t_start), load_start,
            print_specialisation_table);

@@ -183,6 +183,14 @@ void print_specialisation_table(std::ostream& os, const RunInfo& info,
         "  break-even c/d: frames until the specialised kernel's saving pays for its cold\n"
         "  build (c) or its disk load (d), first dispatch included, when a call waits for it\n";
   print_tiering(os, results);
+  const Json& started = info.header.value("builder_start_seconds", Json(nullptr));
+  if (started.is_number())
+    os << "  the background builder was started with the run's Context "
+          "(Context::start_background_builder) and was ready after "
+       << fmt("%.2f", started.get<double>()) << " s, before the families\n";
+  else if (!info.header.value("builder_started_ahead", true))
+    os << "  the background builder started at the first build that needed it"
+          " (--cold-builder, or no helper to start)\n";
   report_detail::print_targets(os, info);
   report_detail::print_notes(os, results);
 }

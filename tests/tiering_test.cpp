@@ -9,10 +9,12 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <random>
 #include <string>
 #include <thread>
@@ -332,8 +334,52 @@ TEST(Tiering, ClshadeBuilderNiceTakesWholeNumbersFrom0To19) {
                                                {"99999999999999999999", 0}};
   for (const auto& [value, expected] : cases) {
     ScopedEnv v("CLSHADE_BUILDER_NICE", value);
-    EXPECT_EQ(builder_setting().session_nice, expected) << (value ? value : "(unset)");
+    const BuilderSetting setting = builder_setting();
+    EXPECT_EQ(setting.session_nice, expected) << (value ? value : "(unset)");
+    // Only a valid value overrides a default of the library's (kStartedAheadSessionNice).
+    const bool valid = value && (std::strcmp(value, "0") == 0 || expected != 0);
+    EXPECT_EQ(setting.session_nice_given, valid) << (value ? value : "(unset)");
   }
+}
+
+// A helper started ahead (Context::start_background_builder) has paid the driver's start-up
+// before its first job, and its caller shades frames meanwhile: its session gets
+// kStartedAheadSessionNice unless the user set CLSHADE_BUILDER_NICE. A stand-in helper records
+// the arguments the library gives it.
+TEST(Tiering, AHelperStartedAheadTakesItsOwnDefaultPriorityOrTheUsers) {
+  test::TempDir dir, cache;
+  ScopedEnv cache_dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  const std::string helper = dir.file("fake-helper.sh");
+  {
+    std::ofstream script(helper);
+    script << "#!/bin/sh\nprintf '%s\\n' \"$@\" > \"$FAKE_HELPER_ARGUMENTS\"\n";
+  }
+  std::filesystem::permissions(helper, std::filesystem::perms::owner_all);
+  ScopedEnv mode("CLSHADE_BUILDER", helper.c_str());
+  Context ctx;
+  auto session_nice = [&](const char* user_setting, const std::string& log) {
+    ScopedEnv nice("CLSHADE_BUILDER_NICE", user_setting);
+    // A helper of its own for each setting: the environment is part of a helper's identity.
+    ScopedEnv where("FAKE_HELPER_ARGUMENTS", log.c_str());
+    EXPECT_FALSE(ctx.start_background_builder(0.0)) << "the stand-in never reports its start-up";
+    const auto t0 = std::chrono::steady_clock::now();
+    std::string line, value;
+    while (value.empty() &&
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 30.0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      std::ifstream in(log);
+      bool next = false;
+      while (std::getline(in, line)) {
+        if (next) value = line;
+        next = line == "--session-nice";
+      }
+    }
+    return value;
+  };
+  EXPECT_EQ(session_nice(nullptr, dir.file("unset.txt")), std::to_string(kStartedAheadSessionNice))
+      << "CLSHADE_BUILDER_NICE unset";
+  EXPECT_EQ(session_nice("0", dir.file("zero.txt")), "0") << "the user's setting";
+  EXPECT_EQ(session_nice("12", dir.file("twelve.txt")), "12") << "the user's setting";
 }
 
 // Processes that meet a new feature set at the same moment (a render farm's frames, a test
@@ -384,6 +430,15 @@ TEST(Tiering, HelpersForTheSameProgramCompileItOnce) {
   EXPECT_EQ(after.helper_starts - before.helper_starts, 3u);
 }
 
+// A scene of `seed` new to every cache (its own build nonce), shaded until it is specialised.
+void shade_a_new_feature_set_until_specialised(const Shader& shader, unsigned seed) {
+  const Workload w = workload(seed, 0);
+  ShadeOptions o;
+  o.build_nonce = std::random_device{}() | 1u;
+  const Frames f = shade_until_specialised(shader, w.scene, w.samples, o);
+  EXPECT_FALSE(f.specialised.empty()) << "seed " << seed;
+}
+
 // A process that meets one new feature set after another (a user toggling light types) sends
 // them all to the helper it started for the first: the driver's start-up, about half a second
 // of every first compile in a process on PoCL, is paid once. Two Contexts, as two parts of an
@@ -396,17 +451,83 @@ TEST(Tiering, OneHelperServesEveryNewFeatureSetOfTheProcess) {
   Context first, second;
   const Shader a(first), b(second);
   // Two scenes with different feature sets, each new to the cache (its own build nonce too).
-  for (const auto& [shader, seed] : {std::pair<const Shader*, unsigned>{&a, 61u}, {&b, 67u}}) {
-    const Workload w = workload(seed, 0);
-    ShadeOptions o;
-    o.build_nonce = std::random_device{}() | 1u;
-    const Frames f = shade_until_specialised(*shader, w.scene, w.samples, o);
-    EXPECT_FALSE(f.specialised.empty());
-  }
+  for (const auto& [shader, seed] : {std::pair<const Shader*, unsigned>{&a, 61u}, {&b, 67u}})
+    shade_a_new_feature_set_until_specialised(*shader, seed);
   const ProgramCacheCounters after = program_cache_counters();
   EXPECT_EQ(after.helper_builds - before.helper_builds, 2u);
   EXPECT_EQ(after.helper_starts - before.helper_starts, 1u)
       << "each new feature set started a helper of its own";
+}
+
+// Context::start_background_builder: an interactive application starts the helper at
+// start-up, and the helper makes the driver's first compile of a process then (about 1 s more
+// than a later compile on PoCL 3.1), not in the first new feature set's build. The helper it
+// started is the one that builds that feature set, and its warm-up program, which had to miss
+// PoCL's cache to warm anything, leaves nothing in that cache.
+TEST(Tiering, AHelperStartedAheadServesTheFirstNewFeatureSetAndLeavesNoWarmUpProgram) {
+  test::TempDir cache, driver_cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv pocl_dir("POCL_CACHE_DIR", driver_cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const ProgramCacheCounters before = program_cache_counters();
+  Context ctx;
+  ASSERT_TRUE(ctx.start_background_builder(kPatienceSeconds))
+      << "the helper did not report its start-up done";
+  EXPECT_EQ(program_cache_counters().helper_starts - before.helper_starts, 1u);
+  // Once started, again: at once, and no second helper.
+  EXPECT_TRUE(ctx.start_background_builder());
+  EXPECT_TRUE(Context().start_background_builder()) << "another Context of the process";
+  EXPECT_EQ(program_cache_counters().helper_starts - before.helper_starts, 1u);
+  std::size_t warm_programs = 0, programs = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(driver_cache.path())) {
+    if (e.path().filename() == "program.bc") ++programs;
+    if (e.path().filename() == "clshade_builder_warm_up") ++warm_programs;
+  }
+  EXPECT_EQ(warm_programs, 0u) << "the warm-up program stayed in PoCL's cache";
+  EXPECT_EQ(programs, 0u) << "the start-up left programs in PoCL's cache";
+
+  shade_a_new_feature_set_until_specialised(Shader(ctx), 71);
+  const ProgramCacheCounters after = program_cache_counters();
+  EXPECT_EQ(after.helper_builds - before.helper_builds, 1u);
+  EXPECT_EQ(after.helper_starts - before.helper_starts, 1u)
+      << "the build went to a helper other than the one started ahead";
+}
+
+// Where no helper takes the builds, there is nothing to start: false at once, no helper
+// process, and the calls shade as before.
+TEST(Tiering, StartingTheBuilderAheadSaysFalseWhereNoHelperBuilds) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  const ProgramCacheCounters before = program_cache_counters();
+  Context ctx;
+  for (const char* builder : {"wait", "thread", "/nonexistent/clshade-builder"}) {
+    ScopedEnv mode("CLSHADE_BUILDER", builder);
+    const auto t0 = std::chrono::steady_clock::now();
+    EXPECT_FALSE(ctx.start_background_builder(60.0)) << builder;
+    EXPECT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 1.0)
+        << builder << ": it waited for a helper that cannot come";
+  }
+  {
+    ScopedEnv no_disk_cache("CLSHADE_CACHE_DIR", "off");
+    ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+    EXPECT_FALSE(ctx.start_background_builder(60.0))
+        << "the helper hands its programs over through the disk cache, which is off";
+  }
+  EXPECT_EQ(program_cache_counters().helper_starts - before.helper_starts, 0u);
+}
+
+TEST(Tiering, StartingTheBuilderAheadRejectsANegativeOrNonFiniteWaitAndAnEmptyContext) {
+  test::TempDir cache;
+  ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const ProgramCacheCounters before = program_cache_counters();
+  Context ctx;
+  for (double wait : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()})
+    EXPECT_THROW(ctx.start_background_builder(wait), InputError) << wait;
+  Context moved = std::move(ctx);
+  EXPECT_THROW(ctx.start_background_builder(), Error);  // NOLINT(bugprone-use-after-move)
+  EXPECT_EQ(program_cache_counters().helper_starts - before.helper_starts, 0u)
+      << "a rejected call started a helper";
 }
 
 TEST(Tiering, NeverAndAlwaysDoNotDependOnTheBackground) {

@@ -9,9 +9,11 @@
 // "launched" once the driver has compiled the kernel (PoCL keeps it in its own cache then,
 // where the caller can find it at once), then "ok" once the program is in clshade's cache, or
 // "failed: why". One helper serves every feature set its caller meets, so that only the first
-// pays the driver's start-up (on PoCL 3.1 about 0.6 s of a one-line kernel's first build in a
-// process, against 0.27 s for the next). It exits once the caller has closed its end and the
-// jobs it has are done, or after --idle-seconds (default 60) without a job.
+// pays the driver's start-up (on PoCL 3.1 a one-line kernel's first build in a process took
+// 1.1 s on a 2-core Zen 1, the next 0.32 s). A line "<id> TAB warm" (Context::
+// start_background_builder) asks for that start-up now, ahead of any job; the helper answers
+// "warm" and stays from then on until its caller has gone. It exits once the caller has closed
+// its end and the jobs it has are done, or after --idle-seconds (default 60) without a job.
 #include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
@@ -21,10 +23,12 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <deque>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <memory>
@@ -105,6 +109,15 @@ struct Job {
   std::string id, entry, options, precision, lanes, local_size;
 };
 
+// A start-up request: "<id> TAB warm".
+bool parse_warm(const std::string& line, std::string& id) {
+  const std::size_t tab = line.find('\t');
+  if (tab == std::string::npos || line.compare(tab + 1, std::string::npos, "warm") != 0)
+    return false;
+  id = line.substr(0, tab);
+  return true;
+}
+
 bool parse_job(const std::string& line, Job& j) {
   std::vector<std::string> f;
   std::size_t b = 0;
@@ -152,7 +165,75 @@ class Server {
     }
   }
 
+  // The start-up that the first job would pay otherwise: the device opened, and the driver's
+  // first compile of the process, of a one-line kernel that nothing keeps, then a launch. It
+  // must miss the driver's cache to do any good (a kernel PoCL finds in its cache loads what a
+  // compile needs later, its kernel library among them: measured on PoCL 3.1, the next new
+  // program's build took 1.1 s after a cached one-line kernel, 0.32 s after a compiled one),
+  // so its source is new each time, and its entry is removed from PoCL's cache after. Where a
+  // job is waiting already, that job makes the compile, and only the device is opened.
+  void warm(const std::string& id, bool compile) {
+    try {
+      clshade::Context::Impl& ctx = context();
+      if (compile) {
+        {
+          const std::string nonce =
+              std::to_string(::getpid()) +
+              std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
+          cl::Program p(ctx.context, "kernel void " + std::string(kWarmKernel) +
+                                         "(global ulong* a) { a[0] = " + nonce + "ul; }");
+          p.build(std::vector<cl::Device>{ctx.device});
+          cl::Kernel k(p, kWarmKernel);
+          cl::Buffer b(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_ulong));
+          k.setArg(0, b);
+          cl::CommandQueue q(ctx.context, ctx.device);
+          q.enqueueNDRangeKernel(k, cl::NullRange, cl::NDRange(1), cl::NDRange(1));
+          q.finish();
+        }
+        if (ctx.info.platform_name.find("Portable Computing Language") != std::string::npos)
+          forget_warm_programs();
+      }
+      say(id, "warm");
+    } catch (const std::exception& e) {
+      say(id, std::string("failed: ") + e.what());
+    }
+  }
+
  private:
+  static constexpr const char* kWarmKernel = "clshade_builder_warm_up";
+
+  // Removes from PoCL's cache every program of the warm-up kernel (this helper's, and any that
+  // a helper killed meanwhile left): PoCL 3.1 keeps a program in <cache>/<2 letters>/<rest of
+  // its hash>/, with a folder per kernel in it. The cache is where PoCL puts it (its
+  // lib/CL/pocl_cache.c): POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache, else
+  // $HOME/.cache/pocl/kcache; with POCL_KERNEL_CACHE=0 PoCL removes its programs itself.
+  static void forget_warm_programs() {
+    namespace fs = std::filesystem;
+    const char* off = std::getenv("POCL_KERNEL_CACHE");
+    if (off && std::strcmp(off, "0") == 0) return;
+    fs::path top;
+    const char* dir = std::getenv("POCL_CACHE_DIR");
+    const char* xdg = std::getenv("XDG_CACHE_HOME");
+    const char* home = std::getenv("HOME");
+    if (dir)
+      top = dir;
+    else if (xdg && *xdg)
+      top = fs::path(xdg) / "pocl/kcache";
+    else if (home)
+      top = fs::path(home) / ".cache/pocl/kcache";
+    else
+      top = "/tmp/pocl/kcache";
+    std::error_code ec;
+    for (fs::directory_iterator a(top, ec), end; !ec && a != end; a.increment(ec)) {
+      if (a->path().filename().string().size() != 2) continue;
+      std::error_code ec2;
+      for (fs::directory_iterator b(a->path(), ec2); !ec2 && b != end; b.increment(ec2)) {
+        std::error_code ec3;
+        if (fs::is_directory(b->path() / kWarmKernel, ec3)) fs::remove_all(b->path(), ec3);
+      }
+    }
+  }
+
   // Opened at the first job, after its lock: a helper waiting on another's build holds no
   // driver memory yet.
   clshade::Context::Impl& context() {
@@ -167,7 +248,8 @@ class Server {
     }
     return context_impl(*context_);
   }
-  void say(const Job& j, const std::string& what) { report(fd_, j.id + " " + what); }
+  void say(const Job& j, const std::string& what) { say(j.id, what); }
+  void say(const std::string& id, const std::string& what) { report(fd_, id + " " + what); }
 
   std::string device_, device_name_;
   int fd_;
@@ -203,9 +285,16 @@ int serve(Server& server, int fd, int idle_ms) {
       }
     }
     if (lines.empty()) return 0;
-    Job job;
-    if (parse_job(lines.front(), job)) server.run(job);
+    const std::string line = lines.front();
     lines.pop_front();
+    Job job;
+    std::string warm_id;
+    if (parse_warm(line, warm_id)) {
+      idle_ms = -1;  // asked to be ready for what comes: no idle end while the caller lives
+      server.warm(warm_id, lines.empty());
+    } else if (parse_job(line, job)) {
+      server.run(job);
+    }
   }
 }
 

@@ -5,9 +5,10 @@
 // too, so a compile on a thread of this process would stall the frames it is meant to spare.
 // A thread of this process does it where no helper can run (none installed, no disk cache to
 // hand the program over through, a device the helper cannot open). The Contexts of a process
-// share one helper per executable, device and environment, which builds their jobs in turn and
-// stays for the next: on PoCL 3.1 a process's first compile costs about 0.6 s more than the
-// next one (the driver's own start-up), which a helper per job paid every time.
+// share one helper per executable, device and environment (helper_process.hpp), which builds
+// their jobs in turn and stays for the next: on PoCL 3.1 a process's first compile costs about
+// 0.8 s more than the next one on a 2-core Zen 1 (the driver's own start-up), which a helper
+// per job paid every time. Context::start_background_builder has the helper pay it ahead.
 //
 // CLSHADE_BUILDER chooses: unset or empty, the helper installed with the library; a path, that
 // helper; "thread", always a thread; "wait", no background builds at all (WhenReady then builds
@@ -42,7 +43,16 @@ struct BuilderSetting {
   // beside the caller's frames, so the specialised kernel comes soonest; 19 leaves the frames
   // nearly all the machine, and the specialised kernel comes later (docs/PERFORMANCE.md).
   int session_nice = 0;
+  bool session_nice_given = false;  // CLSHADE_BUILDER_NICE held one of those values
 };
+// The helper's session nice where Context::start_background_builder starts it and
+// CLSHADE_BUILDER_NICE is not set. Such a helper has paid the driver's start-up before any job,
+// so a build needs less time, and an application that starts it ahead shades frames as it
+// builds. Measured with clshade-bench --specialisation on a 2-core AMD EPYC (Zen 1), helper
+// started ahead (docs/PERFORMANCE.md): at 0, frames beside the build took 1.75 to 2.68x the
+// frames after it (medians per family), the specialised kernel in use after 1.02 to 1.28 s; at 5,
+// 0.96 to 1.66x and 1.24 to 1.65 s.
+constexpr int kStartedAheadSessionNice = 5;
 // From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call (builder_setting.cpp).
 BuilderSetting builder_setting();
 // Whether `path` names a file this process may execute.

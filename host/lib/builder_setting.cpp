@@ -24,20 +24,23 @@ std::string default_helper() {
   return {};
 }
 
-// CLSHADE_BUILDER_NICE: a whole number from 0 to 19; anything else is reported once on stderr
-// and read as 0.
-int builder_session_nice() {
+// CLSHADE_BUILDER_NICE: a whole number from 0 to 19 (`given` then); anything else is reported
+// once on stderr and read as 0.
+int builder_session_nice(bool& given) {
+  given = false;
   const char* v = std::getenv("CLSHADE_BUILDER_NICE");
   if (!v || !*v) return 0;
   const std::string s = v;
   if (s.size() <= 2 && s.find_first_not_of("0123456789") == std::string::npos) {
     const int n = std::stoi(s);
-    if (n <= 19) return n;
+    given = n <= 19;
+    if (given) return n;
   }
   static std::atomic<bool> warned{false};
   if (!warned.exchange(true))
     std::cerr << "clshade: warning: CLSHADE_BUILDER_NICE='" << v
-              << "' is not a whole number from 0 to 19; the background builds run at 0\n";
+              << "' is not a whole number from 0 to 19; the background builds run at the "
+                 "default\n";
   return 0;
 }
 
@@ -49,7 +52,7 @@ bool is_executable(const std::string& path) {
 
 BuilderSetting builder_setting() {
   BuilderSetting s;
-  s.session_nice = builder_session_nice();
+  s.session_nice = builder_session_nice(s.session_nice_given);
   const char* v = std::getenv("CLSHADE_BUILDER");
   const std::string value = v ? v : "";
   if (value == "wait") {

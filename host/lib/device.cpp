@@ -1,12 +1,14 @@
 #include <CL/opencl.hpp>
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <sstream>
 
 #include "clshade/errors.hpp"
 #include "clshade/opencl_interop.hpp"
 #include "context_impl.hpp"
+#include "helper_process.hpp"
 
 namespace clshade {
 
@@ -169,6 +171,16 @@ Context::Context(Context&&) noexcept = default;
 Context& Context::operator=(Context&&) noexcept = default;
 
 const DeviceInfo& Context::device() const { return context_impl(*this).info; }
+
+bool Context::start_background_builder(double wait_seconds) const {
+  const Impl& impl = context_impl(*this);
+  if (!std::isfinite(wait_seconds) || wait_seconds < 0)
+    throw InputError(
+        "start_background_builder: wait_seconds must be a finite number of seconds "
+        ">= 0 (0: do not wait), not " +
+        std::to_string(wait_seconds));
+  return start_helper_ahead(impl.info, wait_seconds);
+}
 
 Context::Impl& context_impl(const Context& context) {
   if (!context.impl_)

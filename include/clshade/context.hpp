@@ -59,6 +59,20 @@ class Context {
   // False for a moved-from Context.
   bool valid() const { return impl_ != nullptr; }
 
+  // Starts the background builder for this Context's device now (the clshade-builder helper
+  // that builds specialised programs while calls shade with the generic kernel, see
+  // ShadeOptions::specialise), rather than at the first build that needs it, and keeps it for
+  // the rest of this process's life instead of letting it go after a minute without work. The
+  // helper opens the device and makes the driver's first compile of a process, which costs more
+  // than every later one (on PoCL 3.1 a one-line kernel's first build took 1.1 s on a 2-core
+  // AMD EPYC Zen 1, the next 0.32 s), ahead of the first new feature set. For interactive
+  // applications that meet new feature sets as they run: once, at start-up. Calling it again
+  // does nothing more. Waits up to `wait_seconds` (0: not at all) for the helper to finish its
+  // start-up, and returns whether it has. Returns false at once where background builds do not
+  // go to a helper (CLSHADE_BUILDER=thread or wait, no helper installed, no disk cache).
+  // Throws InputError for a negative or non-finite wait, Error for an empty Context.
+  bool start_background_builder(double wait_seconds = 0) const;
+
   struct Impl;
 
  private:

@@ -521,6 +521,20 @@ class Context:
                            cull_threshold=cull_threshold)
         return self._ctx.prepare(scene._scene, options)
 
+    def start_background_builder(self, wait_seconds=0.0):
+        """Starts the background builder of specialised programs for this device now, rather
+        than at the first build that needs one, and keeps it while the process lives: its own
+        start-up (the driver's first compile of a process, about 1 s more than a later compile
+        on PoCL 3.1) then comes before the first new feature set, not with it. For interactive
+        use: once, at start-up. Waits up to ``wait_seconds`` for the start-up to finish and
+        returns whether it has; False at once where no helper builds (``CLSHADE_BUILDER`` set
+        to ``thread`` or ``wait``, no helper installed, no disk cache). Raises ValueError for
+        a negative or non-finite wait."""
+        if isinstance(wait_seconds, bool) or not isinstance(wait_seconds, (int, float)):
+            raise TypeError("wait_seconds: expected a number of seconds, got "
+                            f"{type(wait_seconds).__name__}")
+        return self._ctx.start_background_builder(float(wait_seconds))
+
     def __repr__(self):
         d = self.device
         return f"<clshade.Context on {d['name']!r} ({d['type']}, {d['index']})>"

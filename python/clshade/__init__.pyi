@@ -98,6 +98,7 @@ class Context:
               image_width: int = 0, cull_normal_cone: bool = True,
               memory_budget_bytes: int = 0, vector_width: int = 0,
               out: Optional[Float32Array] = None) -> dict[str, np.ndarray]: ...
+    def start_background_builder(self, wait_seconds: float = 0.0) -> bool: ...
     def prepare(self, scene: Scene, precision: Precision = "precise", *,
                 half_storage: bool = False, shape: Shape = "auto",
                 specialise: Specialise = True,

@@ -597,7 +597,14 @@ NB_MODULE(_core, m) {
            "materials_u16"_a.noconvert().none(), "materials_u32"_a.noconvert().none(),
            "mask"_a.noconvert().none(), "options"_a, "terms"_a, "light_counts"_a,
            "rgb_out"_a.noconvert().none())
-      .def("prepare", &prepare, "scene"_a, "options"_a);
+      .def("prepare", &prepare, "scene"_a, "options"_a)
+      .def(
+          "start_background_builder",
+          [](const ShadingContext& c, double wait_seconds) {
+            nb::gil_scoped_release unlocked;  // it may wait for the helper's start-up
+            return c.context.start_background_builder(wait_seconds);
+          },
+          "wait_seconds"_a);
 
   m.def("shade_reference", &reference, "scene"_a, "positions"_a.noconvert(),
         "normals"_a.noconvert(), "materials_u16"_a.noconvert().none(),

@@ -123,3 +123,21 @@ def test_the_stubs_match_the_package():
         if isinstance(getattr(clshade, name), type):
             assert name in classes, name
 
+
+
+def test_start_background_builder_says_false_where_no_helper_builds(ctx, monkeypatch):
+    # CLSHADE_BUILDER is read at each call: "wait" and "thread" build in this process.
+    for mode in ("wait", "thread"):
+        monkeypatch.setenv("CLSHADE_BUILDER", mode)
+        assert ctx.start_background_builder(30.0) is False
+
+
+def test_start_background_builder_starts_the_named_helper(ctx, repo, monkeypatch):
+    # The C++ build's helper (scripts/test.sh runs before this suite in CI): it opens the device
+    # and reports its start-up done within the wait; a second call finds it running.
+    helper = repo / "build" / "clshade-builder"
+    if not helper.exists():
+        pytest.fail(f"{helper} is missing: run ./scripts/test.sh first, which builds it")
+    monkeypatch.setenv("CLSHADE_BUILDER", str(helper))
+    assert ctx.start_background_builder(120.0) is True
+    assert ctx.start_background_builder() is True

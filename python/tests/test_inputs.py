@@ -192,3 +192,15 @@ def test_read_gbuffer_of_a_missing_or_damaged_file(tmp_path):
     bad.write_bytes(b"v/1\x01" + b"\x00" * 40)
     with pytest.raises(clshade.InputError, match="bad.exr"):
         clshade.read_gbuffer(bad)
+
+
+@pytest.mark.parametrize("wait", [-1.0, float("nan"), float("inf")])
+def test_start_background_builder_rejects_a_negative_or_non_finite_wait(ctx, wait):
+    with pytest.raises(ValueError, match="wait_seconds"):
+        ctx.start_background_builder(wait)
+
+
+@pytest.mark.parametrize("wait", ["1", None, True])
+def test_start_background_builder_takes_a_number_of_seconds(ctx, wait):
+    with pytest.raises(TypeError, match="wait_seconds"):
+        ctx.start_background_builder(wait)
