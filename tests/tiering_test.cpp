@@ -469,10 +469,21 @@ TEST(Tiering, AHelperStartedAheadServesTheFirstNewFeatureSetAndLeavesNoWarmUpPro
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());
   ScopedEnv pocl_dir("POCL_CACHE_DIR", driver_cache.path().c_str());
   ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  // What other helpers left in PoCL's cache: one killed an hour ago, whose warm-up program goes,
+  // and one building its warm-up now, whose program stays (process ids no helper here has).
+  namespace fs = std::filesystem;
+  const fs::path stale = fs::path(driver_cache.path()) / ("AB/STALE/clshade_builder_warm_up_1");
+  const fs::path building = fs::path(driver_cache.path()) / ("CD/NOW/clshade_builder_warm_up_2");
+  fs::create_directories(stale);
+  fs::create_directories(building);
+  fs::last_write_time(stale, fs::file_time_type::clock::now() - std::chrono::hours(1));
   const ProgramCacheCounters before = program_cache_counters();
   Context ctx;
   ASSERT_TRUE(ctx.start_background_builder(kPatienceSeconds))
       << "the helper did not report its start-up done";
+  EXPECT_FALSE(fs::exists(stale.parent_path())) << "a warm-up left an hour ago stayed";
+  EXPECT_TRUE(fs::exists(building)) << "the warm-up another helper is building was removed";
+  fs::remove_all(building.parent_path());
   EXPECT_EQ(program_cache_counters().helper_starts - before.helper_starts, 1u);
   // Once started, again: at once, and no second helper.
   EXPECT_TRUE(ctx.start_background_builder());
@@ -481,7 +492,7 @@ TEST(Tiering, AHelperStartedAheadServesTheFirstNewFeatureSetAndLeavesNoWarmUpPro
   std::size_t warm_programs = 0, programs = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(driver_cache.path())) {
     if (e.path().filename() == "program.bc") ++programs;
-    if (e.path().filename() == "clshade_builder_warm_up") ++warm_programs;
+    if (e.path().filename().string().rfind("clshade_builder_warm_up", 0) == 0) ++warm_programs;
   }
   EXPECT_EQ(warm_programs, 0u) << "the warm-up program stayed in PoCL's cache";
   EXPECT_EQ(programs, 0u) << "the start-up left programs in PoCL's cache";

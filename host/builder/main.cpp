@@ -163,6 +163,7 @@ class Server {
     } catch (const std::exception& e) {
       say(j, std::string("failed: ") + e.what());
     }
+    compiled_ = true;  // or tried to: the driver's start-up is behind this process either way
   }
 
   // The start-up that the first job would pay otherwise: the device opened, and the driver's
@@ -171,19 +172,21 @@ class Server {
   // compile needs later, its kernel library among them: measured on PoCL 3.1, the next new
   // program's build took 1.1 s after a cached one-line kernel, 0.32 s after a compiled one),
   // so its source is new each time, and its entry is removed from PoCL's cache after. Where a
-  // job is waiting already, that job makes the compile, and only the device is opened.
-  void warm(const std::string& id, bool compile) {
+  // job is waiting already, or one was built before, that job makes the compile, and only the
+  // device is opened.
+  void warm(const std::string& id, bool job_waiting) {
     try {
       clshade::Context::Impl& ctx = context();
-      if (compile) {
+      if (!job_waiting && !compiled_) {
+        compiled_ = true;
         {
+          const std::string name = kWarmKernel + std::to_string(::getpid());
           const std::string nonce =
-              std::to_string(::getpid()) +
               std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
-          cl::Program p(ctx.context, "kernel void " + std::string(kWarmKernel) +
-                                         "(global ulong* a) { a[0] = " + nonce + "ul; }");
+          cl::Program p(ctx.context,
+                        "kernel void " + name + "(global ulong* a) { a[0] = " + nonce + "ul; }");
           p.build(std::vector<cl::Device>{ctx.device});
-          cl::Kernel k(p, kWarmKernel);
+          cl::Kernel k(p, name.c_str());
           cl::Buffer b(ctx.context, CL_MEM_WRITE_ONLY, sizeof(cl_ulong));
           k.setArg(0, b);
           cl::CommandQueue q(ctx.context, ctx.device);
@@ -200,11 +203,13 @@ class Server {
   }
 
  private:
-  static constexpr const char* kWarmKernel = "clshade_builder_warm_up";
+  // The warm-up kernel's name, followed by the helper's process id.
+  static constexpr const char* kWarmKernel = "clshade_builder_warm_up_";
 
-  // Removes from PoCL's cache every program of the warm-up kernel (this helper's, and any that
-  // a helper killed meanwhile left): PoCL 3.1 keeps a program in <cache>/<2 letters>/<rest of
-  // its hash>/, with a folder per kernel in it. The cache is where PoCL puts it (its
+  // Removes from PoCL's cache this helper's warm-up program, and those that other helpers left
+  // more than ten minutes ago (killed before they could remove theirs); not the warm-up another
+  // helper may be building now. PoCL 3.1 keeps a program in <cache>/<2 letters>/<rest of its
+  // hash>/, with a folder per kernel in it. The cache is where PoCL puts it (its
   // lib/CL/pocl_cache.c): POCL_CACHE_DIR, else $XDG_CACHE_HOME/pocl/kcache, else
   // $HOME/.cache/pocl/kcache; with POCL_KERNEL_CACHE=0 PoCL removes its programs itself.
   static void forget_warm_programs() {
@@ -223,13 +228,22 @@ class Server {
       top = fs::path(home) / ".cache/pocl/kcache";
     else
       top = "/tmp/pocl/kcache";
+    const std::string mine = kWarmKernel + std::to_string(::getpid());
+    const auto stale = fs::file_time_type::clock::now() - std::chrono::minutes(10);
     std::error_code ec;
     for (fs::directory_iterator a(top, ec), end; !ec && a != end; a.increment(ec)) {
       if (a->path().filename().string().size() != 2) continue;
       std::error_code ec2;
       for (fs::directory_iterator b(a->path(), ec2); !ec2 && b != end; b.increment(ec2)) {
         std::error_code ec3;
-        if (fs::is_directory(b->path() / kWarmKernel, ec3)) fs::remove_all(b->path(), ec3);
+        for (fs::directory_iterator k(b->path(), ec3); !ec3 && k != end; k.increment(ec3)) {
+          const std::string name = k->path().filename().string();
+          if (name.rfind(kWarmKernel, 0) != 0) continue;
+          std::error_code ec4;
+          const auto when = fs::last_write_time(k->path(), ec4);
+          if (name == mine || (!ec4 && when < stale)) fs::remove_all(b->path(), ec4);
+          break;  // a warm-up program has one kernel; the folder is gone or stays
+        }
       }
     }
   }
@@ -253,6 +267,7 @@ class Server {
 
   std::string device_, device_name_;
   int fd_;
+  bool compiled_ = false;  // the driver has compiled for this process: its start-up is paid
   std::unique_ptr<clshade::Context> context_;
 };
 
@@ -291,7 +306,7 @@ int serve(Server& server, int fd, int idle_ms) {
     std::string warm_id;
     if (parse_warm(line, warm_id)) {
       idle_ms = -1;  // asked to be ready for what comes: no idle end while the caller lives
-      server.warm(warm_id, lines.empty());
+      server.warm(warm_id, !lines.empty());
     } else if (parse_job(line, job)) {
       server.run(job);
     }
