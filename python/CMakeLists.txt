@@ -30,3 +30,8 @@ elseif(TARGET clshade_io)
 endif()
 
 install(TARGETS clshade_python LIBRARY DESTINATION clshade COMPONENT python)
+# The background builder goes with the module: the paths the library was built with (an install
+# prefix, this build tree) are gone once the wheel is installed, and without a helper the
+# background builds run on a thread of the Python process, where PoCL's compiles stall its
+# launches. The package names it to the library at import (clshade/__init__.py).
+install(TARGETS clshade-builder RUNTIME DESTINATION clshade COMPONENT python)

@@ -541,6 +541,44 @@ TEST(Tiering, StartingTheBuilderAheadRejectsANegativeOrNonFiniteWaitAndAnEmptyCo
       << "a rejected call started a helper";
 }
 
+// A package that carries the helper where neither the install prefix nor the build tree is
+// (the Python wheel) names it: the library then runs that one unless CLSHADE_BUILDER says
+// otherwise, and a path that cannot be run is refused at once, not at the first build.
+TEST(Tiering, ABackgroundBuilderPathNamedAtStartUpIsTheOneTheLibraryRuns) {
+  test::TempDir dir;
+  const std::string copy = dir.file("clshade-builder");
+  std::filesystem::copy_file(CLSHADE_BINARY_DIR "/clshade-builder", copy);
+  const std::string not_executable = dir.file("plain-file");
+  std::ofstream(not_executable) << "not a program\n";
+  ScopedEnv mode("CLSHADE_BUILDER", nullptr);
+  const std::string before = background_builder_path();
+  EXPECT_EQ(before, CLSHADE_BINARY_DIR "/clshade-builder") << "the build tree's helper";
+  for (const std::string& bad : {not_executable, dir.path(), dir.file("missing")}) {
+    EXPECT_THROW(set_background_builder_path(bad), InputError) << bad;
+    EXPECT_EQ(background_builder_path(), before) << "a refused path was kept: " << bad;
+  }
+  set_background_builder_path(copy);
+  EXPECT_EQ(background_builder_path(), copy);
+  EXPECT_EQ(builder_setting().helper, copy);
+  {
+    ScopedEnv named("CLSHADE_BUILDER", "/opt/elsewhere/clshade-builder");
+    EXPECT_EQ(background_builder_path(), "/opt/elsewhere/clshade-builder");
+  }
+  for (const char* in_process : {"thread", "wait"}) {
+    ScopedEnv named("CLSHADE_BUILDER", in_process);
+    EXPECT_EQ(background_builder_path(), "") << in_process;
+  }
+  {
+    // The helper named is the one started: its start-up report comes back.
+    test::TempDir cache;
+    ScopedEnv cache_dir("CLSHADE_CACHE_DIR", cache.path().c_str());
+    Context ctx;
+    EXPECT_TRUE(ctx.start_background_builder(kPatienceSeconds));
+  }
+  set_background_builder_path("");
+  EXPECT_EQ(background_builder_path(), before) << "an empty path goes back to the defaults";
+}
+
 TEST(Tiering, NeverAndAlwaysDoNotDependOnTheBackground) {
   test::TempDir cache;
   ScopedEnv dir("CLSHADE_CACHE_DIR", cache.path().c_str());

@@ -4,17 +4,32 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
+#include <mutex>
 #include <string>
+#include <system_error>
 
 #include "background.hpp"
+#include "clshade/errors.hpp"
 
 namespace clshade {
 
 namespace {
 
-// Where an install puts the helper, then where the build put it (CMakeLists.txt sets both).
+std::mutex set_helper_mutex;
+std::string& set_helper() {
+  static auto* path = new std::string();  // leaked: read by helpers' spawns until exit
+  return *path;
+}
+
+// The helper set_background_builder_path named, then where an install puts it, then where the
+// build put it (CMakeLists.txt sets both).
 std::string default_helper() {
+  {
+    std::lock_guard<std::mutex> lock(set_helper_mutex);
+    if (!set_helper().empty()) return set_helper();
+  }
 #ifdef CLSHADE_BUILDER_INSTALLED
   if (is_executable(CLSHADE_BUILDER_INSTALLED)) return CLSHADE_BUILDER_INSTALLED;
 #endif
@@ -45,6 +60,27 @@ int builder_session_nice(bool& given) {
 }
 
 }  // namespace
+
+void set_background_builder_path(const std::string& path) {
+  if (!path.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec) || !is_executable(path))
+      throw InputError("set_background_builder_path: '" + path +
+                       "' is not an executable file; name the clshade-builder that came with "
+                       "the library, or pass \"\" for the default places");
+  }
+  std::lock_guard<std::mutex> lock(set_helper_mutex);
+  set_helper() = path;
+}
+
+std::string background_builder_path() {
+  const char* v = std::getenv("CLSHADE_BUILDER");
+  if (v && *v) {
+    const std::string value = v;
+    return value == "wait" || value == "thread" ? std::string() : value;
+  }
+  return default_helper();
+}
 
 bool is_executable(const std::string& path) {
   return !path.empty() && ::access(path.c_str(), X_OK) == 0;

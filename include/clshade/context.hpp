@@ -45,6 +45,17 @@ DeviceInfo select_device(const std::string& selector = "");
 // releases them, so a Shader can never outlive its Context. A moved-from Context is empty, and
 // any use of it throws Error. A Context may be used from several threads: calls that shade on it
 // run one at a time, in the order they take its lock.
+// The background builder (clshade-builder, see Context::start_background_builder) that the
+// library runs when CLSHADE_BUILDER is unset: the one set here, else the one where the library's
+// install put it, else the one of the build tree; "" when none of them is there. A package that
+// carries the helper somewhere else (a relocated install, the Python wheel) names it here, once
+// at start-up. Throws InputError when `path` is not an executable file; an empty path goes back
+// to the default places.
+void set_background_builder_path(const std::string& path);
+// The helper the library would run now: the path CLSHADE_BUILDER names, "" where it says
+// "thread" or "wait", else the one above ("" when there is none).
+std::string background_builder_path();
+
 class Context {
  public:
   explicit Context(const std::string& selector = "");

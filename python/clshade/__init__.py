@@ -36,6 +36,12 @@ from ._core import DeviceError, Error, InputError, OpenCLError
 
 __version__: str = _core.__version__
 
+# The background builder that the wheel carries beside the module (python/CMakeLists.txt).
+_builder = os.path.join(os.path.dirname(os.path.abspath(__file__)), "clshade-builder")
+if os.access(_builder, os.X_OK):
+    _core.set_background_builder_path(_builder)
+del _builder
+
 __all__ = [
     "__version__",
     "Context",

@@ -609,6 +609,8 @@ NB_MODULE(_core, m) {
   m.def("shade_reference", &reference, "scene"_a, "positions"_a.noconvert(),
         "normals"_a.noconvert(), "materials_u16"_a.noconvert().none(),
         "materials_u32"_a.noconvert().none(), "mask"_a.noconvert().none(), "terms"_a);
+  m.def("set_background_builder_path", &clshade::set_background_builder_path, "path"_a);
+  m.def("background_builder_path", &clshade::background_builder_path);
   m.def("read_gbuffer", &read_gbuffer, "path"_a);
   m.def("write_gbuffer", &write_gbuffer, "path"_a, "positions"_a.noconvert(),
         "normals"_a.noconvert(), "materials"_a.noconvert().none(), "mask"_a.noconvert().none(),

@@ -2,6 +2,7 @@
 
 import ast
 import inspect
+import os
 import pathlib
 import pydoc
 import re
@@ -124,7 +125,6 @@ def test_the_stubs_match_the_package():
             assert name in classes, name
 
 
-
 def test_start_background_builder_says_false_where_no_helper_builds(ctx, monkeypatch):
     # CLSHADE_BUILDER is read at each call: "wait" and "thread" build in this process.
     for mode in ("wait", "thread"):
@@ -132,12 +132,12 @@ def test_start_background_builder_says_false_where_no_helper_builds(ctx, monkeyp
         assert ctx.start_background_builder(30.0) is False
 
 
-def test_start_background_builder_starts_the_named_helper(ctx, repo, monkeypatch):
-    # The C++ build's helper (scripts/test.sh runs before this suite in CI): it opens the device
-    # and reports its start-up done within the wait; a second call finds it running.
-    helper = repo / "build" / "clshade-builder"
-    if not helper.exists():
-        pytest.fail(f"{helper} is missing: run ./scripts/test.sh first, which builds it")
-    monkeypatch.setenv("CLSHADE_BUILDER", str(helper))
+def test_the_package_carries_its_background_builder(ctx, monkeypatch):
+    # The wheel installs clshade-builder beside the module and names it to the library at
+    # import: the paths the library was built with are gone once a wheel is installed elsewhere.
+    helper = pathlib.Path(clshade.__file__).parent / "clshade-builder"
+    assert helper.is_file() and os.access(helper, os.X_OK), f"{helper} is missing"
+    monkeypatch.delenv("CLSHADE_BUILDER", raising=False)
+    assert clshade._core.background_builder_path() == str(helper)
     assert ctx.start_background_builder(120.0) is True
-    assert ctx.start_background_builder() is True
+    assert ctx.start_background_builder() is True, "a second call finds it running"
