@@ -169,10 +169,19 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
       opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
   for (Result& r : rows) {
     if (r.kind != "clshade" || r.precision != "fast") continue;
-    // The library fits a non-integer shininess from about 22 on (host/lib/power_fit.hpp).
+    // The library fits a non-integer shininess from about 22 on for fast, from about 45 on for
+    // precise (host/lib/power_fit.hpp).
+    if (!integer_shininess && opt.shininess >= 45.0f && opt.shininess < 512.0f) {
+      r.notes.push_back(
+          "at a non-integer shininess p = n + f from about 45 to 512 fast and precise both take "
+          "x^n by squaring times a cubic the host fitted to x^f (fast's within 2^-12, precise's "
+          "within 2^-17 beyond the squarings); fast then saves only the attenuation "
+          "reciprocal's Newton step, as at the integer p = n");
+      continue;
+    }
     if (!integer_shininess && opt.shininess >= 22.0f && opt.shininess < 512.0f) {
       r.notes.push_back(
-          "at a non-integer shininess p = n + f from about 22 to 512 fast takes x^n by squaring "
+          "at a non-integer shininess p = n + f from about 22 to 45 fast takes x^n by squaring "
           "times a cubic the host fitted to x^f (2^-12 relative where x^p >= 2^-20), where "
           "precise takes exp2(p log2 x); the rest of the light's arithmetic is precise's but "
           "for the attenuation reciprocal's Newton step, so fast cannot be faster than at the "

@@ -91,9 +91,9 @@ typedef std::uint64_t clshade_u64;
 
 /* One material. Materials without a specular colour carry the shininess the host chose for
  * them (host/lib/pack.cpp), so that they never change which power path a work-item takes.
- * pow_fit_c1..c3: Precision::Fast's cubic for a non-integer shininess (host/lib/power_fit.hpp,
- * pow_split in kernels/model.cl); all 0 where the power is taken another way, and in the other
- * modes. */
+ * pow_fit_c1..c3: the cubic of fast or precise for a non-integer shininess
+ * (host/lib/power_fit.hpp, pow_split in kernels/model.cl); all 0 where the power is taken
+ * another way, and in reference mode. */
 #define CLSHADE_DEFINE_MATERIAL(NAME, REAL)              \
   typedef struct {                                       \
     REAL ambient_r, ambient_g, ambient_b, shininess;     \

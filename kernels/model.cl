@@ -36,7 +36,7 @@ typedef struct {
 #define POWER_UNIFORM 0u /* one integer <= CLSHADE_POW_MAX_INTEGER in every lane */
 #define POWER_LANES 1u   /* integers <= CLSHADE_POW_MAX_INTEGER, not all the same */
 #define POWER_ANY 2u     /* exp2(p log2 x) */
-#define POWER_SPLIT 3u   /* Precision::Fast, one non-integer shininess: x^n q(x) (pow_split) */
+#define POWER_SPLIT 3u   /* one non-integer shininess the host fitted: x^n q(x) (pow_split) */
 
 /* x^n by repeated squaring, n <= CLSHADE_POW_MAX_INTEGER the same in every lane: about
  * 2 log2(n) multiplications, exact to a few ulp. Counted by bit position, not by shifting n
@@ -57,10 +57,11 @@ CLSHADE_INLINE realv powi_uniform(const realv x, const uint n) {
   return r;
 }
 
-/* Precision::Fast's x^p for x in [0, 1] and a non-integer p = n + f with the host's fit of
+/* x^p for x in [0, 1] and a non-integer p = n + f with the host's fit of
  * x^f (host/lib/power_fit.hpp): x^n by repeated squaring times q(x) = 1 + t (c1 + t (c2 + t c3)),
- * t = x - 1. The fit holds to 2^-12 relative wherever x^p >= 2^-20 and is exact at x = 1, and
- * the host checked that q stays in [0, 1] on [0, 1]; 0^p = 0. Multiplications only, where
+ * t = x - 1. The fit holds wherever x^p >= 2^-20 to 2^-12 relative in fast, 2^-17 beyond the
+ * squarings' own error in precise, and is exact at x = 1, and the host checked that q stays in
+ * [0, 1] on [0, 1]; 0^p = 0. Multiplications only, where
  * exp2(p log2 x) takes two range reductions and two polynomials. */
 CLSHADE_INLINE realv pow_split(const realv x, const uint n, const float c1, const float c2,
                                const float c3) {
@@ -113,7 +114,7 @@ CLSHADE_INLINE realv specular_power(const realv x, const sample_t* smp, const ui
   if (pow_class == CLSHADE_POW_UNIFORM) return powi_uniform(x, CLSHADE_SHININESS);
 #endif
   if (smp->power_kind == POWER_UNIFORM) return powi_uniform(x, smp->shininess_int);
-#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
+#if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
   if (pow_class == CLSHADE_POW_ANY && smp->power_kind == POWER_SPLIT)
     return pow_split(x, smp->shininess_int, smp->fit_c1, smp->fit_c2, smp->fit_c3);
 #endif

@@ -366,9 +366,9 @@ CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
     smp.power_kind = power_kind(smp.shininess, POW_CLASS);
     smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
     smp.shininess_u = CONVERT_UINTV(smp.shininess);
-#if CLSHADE_PRECISION == CLSHADE_PRECISION_FAST
-    /* The host fitted this shininess (it never fits an integer one): the lanes share one
-     * material, hence one non-integer exponent. */
+#if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
+    /* The host fitted this shininess for this precision (it never fits an integer one): the
+     * lanes share one material, hence one non-integer exponent. */
     if (smp.power_kind == POWER_ANY && k.fit_c1 != 0.0f) {
       smp.power_kind = POWER_SPLIT;
       smp.shininess_int = (uint)LANE0(smp.shininess);

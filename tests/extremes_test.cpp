@@ -591,8 +591,9 @@ void high_shininess_sweep_within_bound(const ExtremesBase& t, SpecularModel mode
 }
 
 const std::vector<float> kUpTo1e4 = {1e3f, 3162.5f, 1e4f};
-// Fast's split power takes the non-integer exponents from about 22 to 512
-// (host/lib/power_fit.hpp): the same sweeps there, from the peak to e^-200, in every mode.
+// The split power takes the non-integer exponents from about 22 to 512 in fast, from about 45
+// in precise (host/lib/power_fit.hpp): the same sweeps there, from the peak to e^-200, in every
+// mode.
 const std::vector<float> kSplitPowerRange = {22.5f, 31.5f, 100.3f, 255.5f, 511.9f};
 
 TEST_P(Extremes, NonIntegerShininessOfTheSplitPowerRangeIsFiniteMonotoneAndBelowKsC) {

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <initializer_list>
 #include <limits>
 #include <string>
 #include <vector>
@@ -250,70 +251,128 @@ TEST_P(KernelMath, Pow01RelativeErrorWhereTheResultMatters) {
               e.max_rel, e.at, e.max_abs);
 }
 
-// Precision::Fast's power of a non-integer shininess from p of about 22 up to 512
-// (host/lib/power_fit.hpp): x^n by squaring times the host's cubic fit of x^f. Only the fast
-// kernels take it, so the test runs in that mode only (FastPower below).
-class FastPower : public KernelMath {};
+// The power of a non-integer shininess by x^n squarings times the host's cubic fit of x^f
+// (host/lib/power_fit.hpp): fast takes it from p of about 22 up to 512, precise from about 45,
+// where the fit is more accurate than precise's own exp2(p log2 x). Each mode's kernels take
+// only its own fits, so each test runs in one mode (FastPower and PrecisePower below).
+class SplitPower : public KernelMath {
+ protected:
+  std::array<float, 3> fit(float p) const {
+    return fast() ? fast_power_fit(p) : precise_power_fit(p);
+  }
+  // What the host allows the fit beyond the squarings (their error is in the bound below).
+  double fit_budget() const {
+    return fast() ? kPowerFitMaxRelativeError : kPrecisePowerFitMaxRelativeError;
+  }
+
+  void expect_no_fit(std::initializer_list<float> exponents) const {
+    for (float p : exponents) {
+      const std::array<float, 3> c = fit(p);
+      EXPECT_EQ(c[0], 0.0f) << "p = " << p;
+      EXPECT_EQ(c[1], 0.0f) << "p = " << p;
+      EXPECT_EQ(c[2], 0.0f) << "p = " << p;
+    }
+  }
+
+  // The kernel's x^n q(x) against x^p in double, at 200001 log-spaced x in [1e-6, 1] and at 0
+  // and 1; the worst relative error over the exponents, where x^p >= 2^-20.
+  void expect_split_power_within_its_budget(std::initializer_list<float> exponents) {
+    double worst = 0, worst_p = 0;
+    for (float p : exponents) {
+      const std::array<float, 3> c = fit(p);
+      ASSERT_GT(c[0], 0.0f) << "p = " << p;
+      const unsigned n = static_cast<unsigned>(std::floor(p));
+      std::vector<float> x;
+      for (int i = 0; i <= 200000; ++i) {
+        const double t = static_cast<double>(i) / 200000.0;  // log-spaced in [1e-6, 1]
+        x.push_back(static_cast<float>(std::pow(10.0, -6.0 * t * t)));
+      }
+      x.push_back(0.0f);
+      x.push_back(1.0f);
+      const std::vector<float> r =
+          run("test_pow_split", x, {static_cast<float>(n), c[0], c[1], c[2]});
+      // The fit's budget (measured by the host on a grid, in the same float arithmetic), plus
+      // the squarings: x^(2^k) by k squarings carries about 2^k roundings of 2^-24, and the
+      // product of at most nine of them at most n + 9, and q's four roundings.
+      const double bound = fit_budget() + (n + 16) * std::ldexp(1.0, -24);
+      double max_rel = 0;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        ASSERT_TRUE(r[i] >= 0.0f && r[i] <= 1.0f) << x[i] << "^" << p << " = " << r[i];
+        if (x[i] == 0.0f) {
+          ASSERT_EQ(r[i], 0.0f) << "0^p = 0";
+          continue;
+        }
+        if (x[i] == 1.0f) {
+          ASSERT_EQ(r[i], 1.0f) << "1^p = 1: the highlight's peak is exact";
+          continue;
+        }
+        const double want = std::pow(static_cast<double>(x[i]), static_cast<double>(p));
+        if (want < std::ldexp(1.0, -20)) {
+          ASSERT_LE(std::abs(r[i] - want), std::ldexp(1.0, -20)) << x[i] << "^" << p;
+          continue;
+        }
+        max_rel = std::max(max_rel, std::abs(r[i] - want) / want);
+      }
+      EXPECT_LE(max_rel, bound) << "p = " << p;
+      if (max_rel > worst) worst = max_rel, worst_p = p;
+    }
+    std::printf("pow_split (%s): max relative error %.3g at p = %g\n", to_string(GetParam()), worst,
+                worst_p);
+  }
+};
+
+const std::initializer_list<float> kNeverFitted = {0.0f,
+                                                   1.0f,
+                                                   32.0f,
+                                                   256.0f,
+                                                   0.25f,
+                                                   1.5f,
+                                                   8.5f,
+                                                   16.5f,
+                                                   20.5f,
+                                                   512.5f,
+                                                   1000.7f,
+                                                   1e6f,
+                                                   -3.5f,
+                                                   std::numeric_limits<float>::quiet_NaN(),
+                                                   std::numeric_limits<float>::infinity()};
+
+class FastPower : public SplitPower {};
 
 TEST_P(FastPower, FitIsMadeOnlyWhereItBeatsTheOtherPaths) {
   // Integers take the exact squaring path; below about 22 the interval where x^p matters is too
   // wide for a cubic; from 512 on the integer part has more bits than the squaring loop.
-  for (float p :
-       {0.0f, 1.0f, 32.0f, 256.0f, 0.25f, 1.5f, 8.5f, 16.5f, 20.5f, 512.5f, 1000.7f, 1e6f, -3.5f,
-        std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity()}) {
-    const std::array<float, 3> c = fast_power_fit(p);
-    EXPECT_EQ(c[0], 0.0f) << "p = " << p;
-    EXPECT_EQ(c[1], 0.0f) << "p = " << p;
-    EXPECT_EQ(c[2], 0.0f) << "p = " << p;
-  }
+  expect_no_fit(kNeverFitted);
   for (float p : {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f})
-    EXPECT_GT(fast_power_fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
+    EXPECT_GT(fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
 }
 
 TEST_P(FastPower, SplitPowerRelativeErrorWhereTheResultMatters) {
-  double worst = 0, worst_p = 0;
-  for (float p : {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f}) {
-    const std::array<float, 3> c = fast_power_fit(p);
-    ASSERT_GT(c[0], 0.0f) << "p = " << p;
-    const unsigned n = static_cast<unsigned>(std::floor(p));
-    std::vector<float> x;
-    for (int i = 0; i <= 200000; ++i) {
-      const double t = static_cast<double>(i) / 200000.0;  // log-spaced in [1e-6, 1]
-      x.push_back(static_cast<float>(std::pow(10.0, -6.0 * t * t)));
-    }
-    x.push_back(0.0f);
-    x.push_back(1.0f);
-    const std::vector<float> r =
-        run("test_pow_split", x, {static_cast<float>(n), c[0], c[1], c[2]});
-    // The fit's own 2^-12 (measured by the host on a grid, in the same float arithmetic), plus
-    // the squarings: x^(2^k) by k squarings carries about 2^k roundings of 2^-24, and the product
-    // of at most nine of them at most n + 9, and q's four roundings.
-    const double bound = kPowerFitMaxRelativeError + (n + 16) * std::ldexp(1.0, -24);
-    double max_rel = 0;
-    for (std::size_t i = 0; i < x.size(); ++i) {
-      ASSERT_TRUE(r[i] >= 0.0f && r[i] <= 1.0f) << x[i] << "^" << p << " = " << r[i];
-      if (x[i] == 0.0f) {
-        ASSERT_EQ(r[i], 0.0f) << "0^p = 0";
-        continue;
-      }
-      if (x[i] == 1.0f) {
-        ASSERT_EQ(r[i], 1.0f) << "1^p = 1: the highlight's peak is exact";
-        continue;
-      }
-      const double want = std::pow(static_cast<double>(x[i]), static_cast<double>(p));
-      if (want < std::ldexp(1.0, -20)) {
-        ASSERT_LE(std::abs(r[i] - want), std::ldexp(1.0, -20)) << x[i] << "^" << p;
-        continue;
-      }
-      max_rel = std::max(max_rel, std::abs(r[i] - want) / want);
-    }
-    EXPECT_LE(max_rel, bound) << "p = " << p;
-    if (max_rel > worst) worst = max_rel, worst_p = p;
-  }
-  std::printf("pow_split: max relative error %.3g at p = %g\n", worst, worst_p);
+  expect_split_power_within_its_budget(
+      {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f});
 }
 
 INSTANTIATE_TEST_SUITE_P(FastMode, FastPower, testing::Values(Precision::Fast),
+                         [](const testing::TestParamInfo<Precision>& info) {
+                           return to_string(info.param);
+                         });
+
+class PrecisePower : public SplitPower {};
+
+TEST_P(PrecisePower, FitIsMadeOnlyWhereItIsMoreAccurateThanExp2AndLog2) {
+  // As fast's, and also not below about 45, where a cubic misses precise's 2^-17: the bench
+  // scene's 31.5 keeps exp2(p log2 x) in precise.
+  expect_no_fit(kNeverFitted);
+  expect_no_fit({22.5f, 24.25f, 31.5f, 40.7f});
+  for (float p : {50.5f, 63.9f, 100.3f, 255.5f, 511.9f})
+    EXPECT_GT(fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
+}
+
+TEST_P(PrecisePower, SplitPowerRelativeErrorWhereTheResultMatters) {
+  expect_split_power_within_its_budget({50.5f, 63.9f, 100.3f, 255.5f, 511.9f});
+}
+
+INSTANTIATE_TEST_SUITE_P(PreciseMode, PrecisePower, testing::Values(Precision::Precise),
                          [](const testing::TestParamInfo<Precision>& info) {
                            return to_string(info.param);
                          });

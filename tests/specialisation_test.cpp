@@ -107,7 +107,7 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsInEveryMode) {
       }
 }
 
-// Fast's power of one non-integer shininess that the host fits (host/lib/power_fit.hpp): the
+// The power of one non-integer shininess that the host fits (host/lib/power_fit.hpp): the
 // specialised kernel squares for its integer part in straight-line code (CLSHADE_SPLIT_N), the
 // generic one in a loop over the bits of the material's; the same products in the same order.
 // Combinations 3 and 6 have one material (the split power's case), 10 four materials of the same
@@ -118,6 +118,14 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithFastsSplitPo
       for (float shininess : {31.5f, 100.3f})
         for (int combo : {3, 6, 10})
           expect_identical(combo, {Precision::Fast, shape, half}, true, shininess);
+}
+
+// Precise fits from about 45 on: 100.3 takes the split power there, 31.5 exp2 and log2.
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithPrecisesSplitPower) {
+  for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
+    for (bool half : {false, true})
+      for (int combo : {3, 6, 10})
+        expect_identical(combo, {Precision::Precise, shape, half}, true, 100.3f);
 }
 
 // A scene without lights: the generic kernel skips the samples' geometry then, as the specialised

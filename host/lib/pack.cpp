@@ -78,7 +78,8 @@ std::vector<unsigned char> pack_lights(const Scene& scene, const LightModel& mod
 }
 
 template <typename MaterialT>
-std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& power, bool fast) {
+std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& power,
+                                          Precision precision) {
   std::vector<unsigned char> out;
   for (const Material& m : scene.materials()) {
     MaterialT p{};
@@ -98,8 +99,10 @@ std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& 
     // A material without a specular colour multiplies its power by 0: give it the shininess
     // the others share, so that it never sends a work-item down another power path.
     p.shininess = (!has_specular && power.common_shininess) ? *power.common_shininess : m.shininess;
-    if (fast) {
-      const std::array<float, 3> c = fast_power_fit(static_cast<float>(p.shininess));
+    if (precision != Precision::Reference) {
+      const float shininess = static_cast<float>(p.shininess);
+      const std::array<float, 3> c =
+          precision == Precision::Fast ? fast_power_fit(shininess) : precise_power_fit(shininess);
       p.pow_fit_c1 = c[0];
       p.pow_fit_c2 = c[1];
       p.pow_fit_c3 = c[2];
@@ -137,11 +140,11 @@ PackedScene pack_scene(const Scene& scene, const LightModel& lights, Precision p
   const PowerModel power = power_model(scene);
   if (p.double_precision) {
     p.lights = pack_lights<clshade_light_f64, double>(scene, lights, scene_origin);
-    p.materials = pack_materials<clshade_material_f64>(scene, power, false);
+    p.materials = pack_materials<clshade_material_f64>(scene, power, precision);
     p.frame = pack_frame<clshade_frame_f64>(scene, scene_origin, device_origin);
   } else {
     p.lights = pack_lights<clshade_light_f32, float>(scene, lights, scene_origin);
-    p.materials = pack_materials<clshade_material_f32>(scene, power, precision == Precision::Fast);
+    p.materials = pack_materials<clshade_material_f32>(scene, power, precision);
     p.frame = pack_frame<clshade_frame_f32>(scene, scene_origin, device_origin);
   }
   clshade_dispatch& d = p.dispatch;

@@ -76,10 +76,13 @@ std::string KernelConfig::build_options() const {
   os << " -DCLSHADE_SPECIALISED -DCLSHADE_SPEC=" << kSpecNames[power.spec]
      << " -DCLSHADE_POW=" << kPowNames[power.pow_class];
   if (power.uniform_shininess) os << " -DCLSHADE_SHININESS=" << *power.uniform_shininess << "u";
-  // Fast's split power of a shared non-integer shininess: its integer part, squared in
+  // The split power of a shared non-integer shininess: its integer part, squared in
   // straight-line code.
-  if (precision == Precision::Fast && power.pow_class == CLSHADE_POW_ANY &&
-      power.common_shininess && fast_power_fit(*power.common_shininess)[0] != 0.0f)
+  const auto fitted = [&](float p) {
+    return (precision == Precision::Fast ? fast_power_fit(p) : precise_power_fit(p))[0] != 0.0f;
+  };
+  if (precision != Precision::Reference && power.pow_class == CLSHADE_POW_ANY &&
+      power.common_shininess && fitted(*power.common_shininess))
     os << " -DCLSHADE_SPLIT_N=" << static_cast<unsigned>(*power.common_shininess) << "u";
   os << " -DCLSHADE_AMBIENT=" << (ambient ? 1 : 0) << " -DCLSHADE_GROUP_COUNT=" << groups.size()
      << "u -DCLSHADE_LIGHT_GROUPS(X)=";

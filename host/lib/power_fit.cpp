@@ -74,7 +74,9 @@ PowerFitError power_fit_error(float shininess, const std::array<float, 3>& c) {
   return e;
 }
 
-std::array<float, 3> fit(float shininess) {
+// The fit of `shininess` if its error is at most `budget` + `per_squaring` (n + 16) where the
+// power matters; {0, 0, 0} otherwise.
+std::array<float, 3> fit(float shininess, double budget, double per_squaring) {
   const std::array<float, 3> none{0.0f, 0.0f, 0.0f};
   const double p = shininess;
   if (!(p > 0) || p >= 2.0 * CLSHADE_POW_MAX_INTEGER || p == std::floor(p)) return none;
@@ -99,32 +101,38 @@ std::array<float, 3> fit(float shininess) {
                                static_cast<float>(c3)};
   if (!(c[0] > 0.0f)) return none;
   const PowerFitError e = power_fit_error(shininess, c);
-  if (!(e.max_relative <= kPowerFitMaxRelativeError) || !(e.max_absolute <= kMatters) ||
-      !e.q_in_unit_interval)
+  const double allowed = budget + per_squaring * (std::floor(p) + 16);
+  if (!(e.max_relative <= allowed) || !(e.max_absolute <= kMatters) || !e.q_in_unit_interval)
     return none;
   return c;
 }
 
-}  // namespace
-
-std::array<float, 3> fast_power_fit(float shininess) {
-  // Every fast call packs its materials and names its program with the fits: each distinct
-  // shininess is fitted (and checked, about 0.2 ms) once per process. Leaked on purpose, so
-  // that no call made during static destruction finds it gone.
+// Every call packs its materials and names its program with the fits: each distinct shininess
+// is fitted (and checked, about 0.2 ms) once per process and mode. Leaked on purpose, so that
+// no call made during static destruction finds it gone.
+std::array<float, 3> remembered_fit(float shininess, bool precise) {
   static std::mutex mutex;
-  static auto* memo = new std::unordered_map<std::uint32_t, std::array<float, 3>>();
-  std::uint32_t key;
-  std::memcpy(&key, &shininess, sizeof key);
+  static auto* memo = new std::unordered_map<std::uint64_t, std::array<float, 3>>();
+  std::uint32_t bits;
+  std::memcpy(&bits, &shininess, sizeof bits);
+  const std::uint64_t key = (static_cast<std::uint64_t>(precise) << 32) | bits;
   {
     std::lock_guard<std::mutex> lock(mutex);
     const auto it = memo->find(key);
     if (it != memo->end()) return it->second;
   }
-  const std::array<float, 3> c = fit(shininess);
+  const std::array<float, 3> c = precise ? fit(shininess, kPrecisePowerFitMaxRelativeError, 0x1p-24)
+                                         : fit(shininess, kPowerFitMaxRelativeError, 0.0);
   std::lock_guard<std::mutex> lock(mutex);
   if (memo->size() >= 4096) memo->clear();  // a bound for programs that try many exponents
   memo->emplace(key, c);
   return c;
 }
+
+}  // namespace
+
+std::array<float, 3> fast_power_fit(float shininess) { return remembered_fit(shininess, false); }
+
+std::array<float, 3> precise_power_fit(float shininess) { return remembered_fit(shininess, true); }
 
 }  // namespace clshade
