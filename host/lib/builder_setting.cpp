@@ -74,12 +74,8 @@ void set_background_builder_path(const std::string& path) {
 }
 
 std::string background_builder_path() {
-  const char* v = std::getenv("CLSHADE_BUILDER");
-  if (v && *v) {
-    const std::string value = v;
-    return value == "wait" || value == "thread" ? std::string() : value;
-  }
-  return default_helper();
+  const BuilderSetting s = builder_setting();
+  return s.mode == BuildMode::Process ? s.helper : std::string();
 }
 
 bool is_executable(const std::string& path) {

@@ -99,14 +99,10 @@ std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& 
     // A material without a specular colour multiplies its power by 0: give it the shininess
     // the others share, so that it never sends a work-item down another power path.
     p.shininess = (!has_specular && power.common_shininess) ? *power.common_shininess : m.shininess;
-    if (precision != Precision::Reference) {
-      const float shininess = static_cast<float>(p.shininess);
-      const std::array<float, 3> c =
-          precision == Precision::Fast ? fast_power_fit(shininess) : precise_power_fit(shininess);
-      p.pow_fit_c1 = c[0];
-      p.pow_fit_c2 = c[1];
-      p.pow_fit_c3 = c[2];
-    }
+    const std::array<float, 3> c = power_fit(precision, static_cast<float>(p.shininess));
+    p.pow_fit_c1 = c[0];
+    p.pow_fit_c2 = c[1];
+    p.pow_fit_c3 = c[2];
     append(out, p);
   }
   return out;

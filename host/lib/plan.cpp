@@ -78,11 +78,8 @@ std::string KernelConfig::build_options() const {
   if (power.uniform_shininess) os << " -DCLSHADE_SHININESS=" << *power.uniform_shininess << "u";
   // The split power of a shared non-integer shininess: its integer part, squared in
   // straight-line code.
-  const auto fitted = [&](float p) {
-    return (precision == Precision::Fast ? fast_power_fit(p) : precise_power_fit(p))[0] != 0.0f;
-  };
-  if (precision != Precision::Reference && power.pow_class == CLSHADE_POW_ANY &&
-      power.common_shininess && fitted(*power.common_shininess))
+  if (power.pow_class == CLSHADE_POW_ANY && power.common_shininess &&
+      power_fit(precision, *power.common_shininess)[0] != 0.0f)
     os << " -DCLSHADE_SPLIT_N=" << static_cast<unsigned>(*power.common_shininess) << "u";
   os << " -DCLSHADE_AMBIENT=" << (ambient ? 1 : 0) << " -DCLSHADE_GROUP_COUNT=" << groups.size()
      << "u -DCLSHADE_LIGHT_GROUPS(X)=";

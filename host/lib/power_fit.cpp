@@ -135,4 +135,9 @@ std::array<float, 3> fast_power_fit(float shininess) { return remembered_fit(shi
 
 std::array<float, 3> precise_power_fit(float shininess) { return remembered_fit(shininess, true); }
 
+std::array<float, 3> power_fit(Precision precision, float shininess) {
+  if (precision == Precision::Reference) return {0.0f, 0.0f, 0.0f};
+  return remembered_fit(shininess, precision == Precision::Precise);
+}
+
 }  // namespace clshade

@@ -9,6 +9,8 @@
 
 #include <array>
 
+#include "clshade/shader.hpp"
+
 namespace clshade {
 
 // The relative error a fit may have over [2^(-20/p), 1], measured on the host in float
@@ -29,5 +31,8 @@ std::array<float, 3> fast_power_fit(float shininess);
 // gets there from p of about 45 on.
 constexpr double kPrecisePowerFitMaxRelativeError = 0x1p-17;
 std::array<float, 3> precise_power_fit(float shininess);
+
+// The fit that `precision` takes: fast's, precise's, or none in reference mode (double).
+std::array<float, 3> power_fit(Precision precision, float shininess);
 
 }  // namespace clshade
