@@ -169,28 +169,30 @@ void add_row_notes(std::vector<Result>& rows, const Options& opt) {
       opt.shininess == std::floor(opt.shininess) && opt.shininess <= 256.0f;
   for (Result& r : rows) {
     if (r.kind != "clshade" || r.precision != "fast") continue;
-    // The library fits a non-integer shininess from about 22 on for fast, from about 45 on for
-    // precise (host/lib/power_fit.hpp).
-    if (!integer_shininess && opt.shininess >= 45.0f && opt.shininess < 512.0f) {
+    // The library fits a non-integer shininess from about 11 on for fast, from about 20 on for
+    // precise, by polynomials of degree 3 to 5 (host/lib/power_fit.hpp).
+    if (!integer_shininess && opt.shininess >= 20.0f && opt.shininess < 512.0f) {
       r.notes.push_back(
-          "at a non-integer shininess p = n + f from about 45 to 512 fast and precise both take "
-          "x^n by squaring times a cubic the host fitted to x^f (fast's within 2^-12, precise's "
-          "within 2^-17 beyond the squarings); fast then saves only the attenuation "
-          "reciprocal's Newton step, as at the integer p = n");
+          "at a non-integer shininess p = n + f from about 20 to 512 fast and precise both take "
+          "x^n by squaring times a polynomial the host fitted to x^f (fast's within 2^-12, a "
+          "cubic from about 22 on; precise's within 2^-17 beyond the squarings, of degree 5 "
+          "from about 20, 4 from about 26, 3 from about 45); fast then saves only the "
+          "attenuation reciprocal's Newton step and any terms its fit has fewer, as at the "
+          "integer p = n");
       continue;
     }
-    if (!integer_shininess && opt.shininess >= 22.0f && opt.shininess < 512.0f) {
+    if (!integer_shininess && opt.shininess >= 11.0f && opt.shininess < 512.0f) {
       r.notes.push_back(
-          "at a non-integer shininess p = n + f from about 22 to 45 fast takes x^n by squaring "
-          "times a cubic the host fitted to x^f (2^-12 relative where x^p >= 2^-20), where "
-          "precise takes exp2(p log2 x); the rest of the light's arithmetic is precise's but "
-          "for the attenuation reciprocal's Newton step, so fast cannot be faster than at the "
-          "integer p = n");
+          "at a non-integer shininess p = n + f from about 11 to 20 fast takes x^n by squaring "
+          "times a polynomial of degree 4 or 5 the host fitted to x^f (2^-12 relative where "
+          "x^p >= 2^-20), where precise takes exp2(p log2 x); the rest of the light's "
+          "arithmetic is precise's but for the attenuation reciprocal's Newton step, so fast "
+          "cannot be faster than at the integer p = n");
       continue;
     }
     if (!integer_shininess) {
       r.notes.push_back(
-          "at a non-integer shininess below about 22 or from 512 on fast saves the length of "
+          "at a non-integer shininess below about 11 or from 512 on fast saves the length of "
           "its exp2 and log2 polynomials, which are the shortest that keep its bound (x^p's "
           "relative error reaches 6.4e-4 of the 1e-3 allowed, at p = 1000.7: "
           "tests/math_test.cpp); the rest of the light's arithmetic is precise's");

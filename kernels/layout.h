@@ -91,15 +91,17 @@ typedef std::uint64_t clshade_u64;
 
 /* One material. Materials without a specular colour carry the shininess the host chose for
  * them (host/lib/pack.cpp), so that they never change which power path a work-item takes.
- * pow_fit_c1..c3: the cubic of fast or precise for a non-integer shininess
- * (host/lib/power_fit.hpp, pow_split in kernels/model.cl); all 0 where the power is taken
- * another way, and in reference mode. */
+ * pow_fit_c1..c5: the polynomial of fast or precise for a non-integer shininess, of degree 3 to
+ * CLSHADE_POW_FIT_TERMS (host/lib/power_fit.hpp, pow_split in kernels/model.cl), its terms
+ * above its degree 0; all 0 where the power is taken another way, and in reference mode. */
+#define CLSHADE_POW_FIT_TERMS 5
 #define CLSHADE_DEFINE_MATERIAL(NAME, REAL)              \
   typedef struct {                                       \
     REAL ambient_r, ambient_g, ambient_b, shininess;     \
     REAL diffuse_r, diffuse_g, diffuse_b, pow_fit_c1;    \
     REAL specular_r, specular_g, specular_b, pow_fit_c2; \
     REAL emission_r, emission_g, emission_b, pow_fit_c3; \
+    REAL pow_fit_c4, pow_fit_c5, reserved0, reserved1;   \
   } NAME
 
 /* Values that are the same for every sample of a dispatch. The kernels shade the positions

@@ -19,10 +19,10 @@ typedef struct {
   realv ex, ey, ez; /* unit direction to the eye, or 0 */
   realv rx, ry, rz; /* e reflected about the normal, 2 (n.e) n - e: Phong's R.e is L.r */
   realv shininess;
-  uintv shininess_u;            /* per lane, for POWER_LANES */
-  uint power_kind;              /* POWER_* below */
-  uint shininess_int;           /* POWER_UNIFORM: the exponent; POWER_SPLIT: its integer part */
-  float fit_c1, fit_c2, fit_c3; /* POWER_SPLIT: the material's pow_fit_c* */
+  uintv shininess_u;                /* per lane, for POWER_LANES */
+  uint power_kind;                  /* POWER_* below */
+  uint shininess_int;               /* POWER_UNIFORM: the exponent; POWER_SPLIT: its integer part */
+  float fit[CLSHADE_POW_FIT_TERMS]; /* POWER_SPLIT: the material's pow_fit_c1 .. c5 */
 } sample_t;
 
 typedef struct {
@@ -58,15 +58,25 @@ CLSHADE_INLINE realv powi_uniform(const realv x, const uint n) {
 }
 
 /* x^p for x in [0, 1] and a non-integer p = n + f with the host's fit of
- * x^f (host/lib/power_fit.hpp): x^n by repeated squaring times q(x) = 1 + t (c1 + t (c2 + t c3)),
- * t = x - 1. The fit holds wherever x^p >= 2^-20 to 2^-12 relative in fast, 2^-17 beyond the
- * squarings' own error in precise, and is exact at x = 1, and the host checked that q stays in
- * [0, 1] on [0, 1]; 0^p = 0. Multiplications only, where
- * exp2(p log2 x) takes two range reductions and two polynomials. */
-CLSHADE_INLINE realv pow_split(const realv x, const uint n, const float c1, const float c2,
-                               const float c3) {
+ * x^f (host/lib/power_fit.hpp): x^n by repeated squaring times q(x) = 1 + t (c1 + t (c2 + ...)),
+ * t = x - 1, of degree 3 to 5, by Horner's rule from its highest term. The fit holds wherever
+ * x^p >= 2^-20 to 2^-12 relative in fast, 2^-17 beyond the squarings' own error in precise, and
+ * is exact at x = 1, and the host checked that q stays in [0, 1] on [0, 1]; 0^p = 0.
+ * Multiplications only, where exp2(p log2 x) takes two range reductions and two polynomials.
+ * The specialised kernel evaluates the terms of its shared shininess's fit (CLSHADE_SPLIT_DEGREE),
+ * any other all five: the terms above a fit's degree are 0, and t 0 + 0 = +0 and t (+0) + c = c
+ * exactly, so both give the same bits. */
+#ifdef CLSHADE_SPLIT_DEGREE
+#define SPLIT_TERMS CLSHADE_SPLIT_DEGREE
+#else
+#define SPLIT_TERMS CLSHADE_POW_FIT_TERMS
+#endif
+CLSHADE_INLINE realv pow_split(const realv x, const uint n, const float* c) {
   const realv t = x - ONE;
-  const realv q = fma(t, fma(t, fma(t, (realv)c3, (realv)c2), (realv)c1), ONE);
+  realv h = (realv)c[SPLIT_TERMS - 1];
+#pragma unroll
+  for (int k = SPLIT_TERMS - 2; k >= 0; --k) h = fma(t, h, (realv)c[k]);
+  const realv q = fma(t, h, ONE);
 #ifdef CLSHADE_SPLIT_N
   return powi_uniform(x, CLSHADE_SPLIT_N) * q; /* the specialised kernel's: n is known */
 #else
@@ -116,7 +126,7 @@ CLSHADE_INLINE realv specular_power(const realv x, const sample_t* smp, const ui
   if (smp->power_kind == POWER_UNIFORM) return powi_uniform(x, smp->shininess_int);
 #if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
   if (pow_class == CLSHADE_POW_ANY && smp->power_kind == POWER_SPLIT)
-    return pow_split(x, smp->shininess_int, smp->fit_c1, smp->fit_c2, smp->fit_c3);
+    return pow_split(x, smp->shininess_int, smp->fit);
 #endif
   if (pow_class != CLSHADE_POW_ANY || smp->power_kind == POWER_LANES)
     return powi_lanes(x, smp->shininess_u);

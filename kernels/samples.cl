@@ -10,8 +10,8 @@
  *   -DCLSHADE_PRECISION=<0|1|2>   reference (double), precise, fast
  *   -DCLSHADE_HALF_STORAGE        positions, normals and outputs stored as 16-bit halves
  * and, for the specialised kernel (host/lib/plan.cpp), CLSHADE_SPECIALISED, CLSHADE_SPEC,
- * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM, and in the fast precision
- * CLSHADE_SPLIT_N for one shared non-integer shininess the host fitted), CLSHADE_AMBIENT,
+ * CLSHADE_POW (with CLSHADE_SHININESS for CLSHADE_POW_UNIFORM, and CLSHADE_SPLIT_N and
+ * CLSHADE_SPLIT_DEGREE for one shared non-integer shininess the host fitted), CLSHADE_AMBIENT,
  * CLSHADE_GROUP_COUNT and CLSHADE_LIGHT_GROUPS(X) = X(group, kind, form, cone, ranged) for each
  * light group, in packing order. */
 #ifndef CLSHADE_SAMPLES_CL
@@ -230,7 +230,7 @@ CLSHADE_INLINE int lane_keep(const clshade_dispatch* args, __global const IN_T* 
 typedef struct {
   rgbv ka, kd, ks, ke;
   realv shininess;
-  REAL fit_c1, fit_c2, fit_c3; /* the material's pow_fit_c*: one material only, else 0 */
+  REAL fit[CLSHADE_POW_FIT_TERMS]; /* the material's pow_fit_c*: one material only, else 0 */
 } material_lanes_t;
 
 CLSHADE_INLINE material_lanes_t lane_materials(__global const material_t* restrict materials,
@@ -243,12 +243,15 @@ CLSHADE_INLINE material_lanes_t lane_materials(__global const material_t* restri
     k.ks = rgb_splat(m.specular_r, m.specular_g, m.specular_b);
     k.ke = rgb_splat(m.emission_r, m.emission_g, m.emission_b);
     k.shininess = (realv)m.shininess;
-    k.fit_c1 = m.pow_fit_c1;
-    k.fit_c2 = m.pow_fit_c2;
-    k.fit_c3 = m.pow_fit_c3;
+    k.fit[0] = m.pow_fit_c1;
+    k.fit[1] = m.pow_fit_c2;
+    k.fit[2] = m.pow_fit_c3;
+    k.fit[3] = m.pow_fit_c4;
+    k.fit[4] = m.pow_fit_c5;
     return k;
   }
-  k.fit_c1 = k.fit_c2 = k.fit_c3 = (REAL)0;
+#pragma unroll
+  for (uint j = 0; j < CLSHADE_POW_FIT_TERMS; ++j) k.fit[j] = (REAL)0;
   /* Lane by lane, in a loop kept rolled. */
   uint ids[W];
   STOREV(id, ids);
@@ -369,12 +372,11 @@ CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
 #if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
     /* The host fitted this shininess for this precision (it never fits an integer one): the
      * lanes share one material, hence one non-integer exponent. */
-    if (smp.power_kind == POWER_ANY && k.fit_c1 != 0.0f) {
+    if (smp.power_kind == POWER_ANY && k.fit[0] != 0.0f) {
       smp.power_kind = POWER_SPLIT;
       smp.shininess_int = (uint)LANE0(smp.shininess);
-      smp.fit_c1 = k.fit_c1;
-      smp.fit_c2 = k.fit_c2;
-      smp.fit_c3 = k.fit_c3;
+#pragma unroll
+      for (uint j = 0; j < CLSHADE_POW_FIT_TERMS; ++j) smp.fit[j] = k.fit[j];
     }
 #endif
 

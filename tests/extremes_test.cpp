@@ -591,10 +591,11 @@ void high_shininess_sweep_within_bound(const ExtremesBase& t, SpecularModel mode
 }
 
 const std::vector<float> kUpTo1e4 = {1e3f, 3162.5f, 1e4f};
-// The split power takes the non-integer exponents from about 22 to 512 in fast, from about 45
-// in precise (host/lib/power_fit.hpp): the same sweeps there, from the peak to e^-200, in every
-// mode.
-const std::vector<float> kSplitPowerRange = {22.5f, 31.5f, 100.3f, 255.5f, 511.9f};
+// The split power takes the non-integer exponents from about 11 to 512 in fast, from about 20
+// in precise (host/lib/power_fit.hpp), by fits of degree 3 to 5: the same sweeps there, from
+// the peak to e^-200, in every mode (fast's degree 5 at 11.5 and 4 at 20.5, precise's 5 at 20.5
+// and 4 at 31.5, both modes' 3 from 100.3 on).
+const std::vector<float> kSplitPowerRange = {11.5f, 20.5f, 31.5f, 100.3f, 255.5f, 511.9f};
 
 TEST_P(Extremes, NonIntegerShininessOfTheSplitPowerRangeIsFiniteMonotoneAndBelowKsC) {
   sweep_is_finite_monotone_and_below_ks_c(*this, kSplitPowerRange);

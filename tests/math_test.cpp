@@ -59,10 +59,12 @@ __kernel void test_pow01(__global const float* x, __global const float* p, __glo
   const size_t i = get_global_id(0);
   vstore16(clshade_pow01(vload16(i, x), vload16(i, p)), i, y);
 }
-/* c: the integer part of the exponent, then the fit's c1, c2, c3 */
+/* c: the integer part of the exponent, then the fit's c1 .. c5 */
 __kernel void test_pow_split(__global const float* x, __global const float* c, __global float* y) {
   const size_t i = get_global_id(0);
-  vstore16(pow_split(vload16(i, x), (uint)c[0], c[1], c[2], c[3]), i, y);
+  float fit[CLSHADE_POW_FIT_TERMS];
+  for (int k = 0; k < CLSHADE_POW_FIT_TERMS; ++k) fit[k] = c[1 + k];
+  vstore16(pow_split(vload16(i, x), (uint)c[0], fit), i, y);
 }
 )CLC";
 
@@ -251,15 +253,14 @@ TEST_P(KernelMath, Pow01RelativeErrorWhereTheResultMatters) {
               e.max_rel, e.at, e.max_abs);
 }
 
-// The power of a non-integer shininess by x^n squarings times the host's cubic fit of x^f
-// (host/lib/power_fit.hpp): fast takes it from p of about 22 up to 512, precise from about 45,
-// where the fit is more accurate than precise's own exp2(p log2 x). Each mode's kernels take
-// only its own fits, so each test runs in one mode (FastPower and PrecisePower below).
+// The power of a non-integer shininess by x^n squarings times the host's fit of x^f, a
+// polynomial of degree 3 to 5 (host/lib/power_fit.hpp): fast takes it from p of about 11 up to
+// 512, precise from about 20, where the fit is more accurate than precise's own exp2(p log2 x).
+// Each mode's kernels take only its own fits, so each test runs in one mode (FastPower and
+// PrecisePower below). The test kernel evaluates all five terms, as the generic kernel does.
 class SplitPower : public KernelMath {
  protected:
-  std::array<float, 3> fit(float p) const {
-    return fast() ? fast_power_fit(p) : precise_power_fit(p);
-  }
+  PowerFit fit(float p) const { return fast() ? fast_power_fit(p) : precise_power_fit(p); }
   // What the host allows the fit beyond the squarings (their error is in the bound below).
   double fit_budget() const {
     return fast() ? kPowerFitMaxRelativeError : kPrecisePowerFitMaxRelativeError;
@@ -267,10 +268,9 @@ class SplitPower : public KernelMath {
 
   void expect_no_fit(std::initializer_list<float> exponents) const {
     for (float p : exponents) {
-      const std::array<float, 3> c = fit(p);
-      EXPECT_EQ(c[0], 0.0f) << "p = " << p;
-      EXPECT_EQ(c[1], 0.0f) << "p = " << p;
-      EXPECT_EQ(c[2], 0.0f) << "p = " << p;
+      const PowerFit c = fit(p);
+      for (std::size_t k = 0; k < c.size(); ++k)
+        EXPECT_EQ(c[k], 0.0f) << "p = " << p << ", c" << k + 1;
     }
   }
 
@@ -279,7 +279,7 @@ class SplitPower : public KernelMath {
   void expect_split_power_within_its_budget(std::initializer_list<float> exponents) {
     double worst = 0, worst_p = 0;
     for (float p : exponents) {
-      const std::array<float, 3> c = fit(p);
+      const PowerFit c = fit(p);
       ASSERT_GT(c[0], 0.0f) << "p = " << p;
       const unsigned n = static_cast<unsigned>(std::floor(p));
       std::vector<float> x;
@@ -289,11 +289,13 @@ class SplitPower : public KernelMath {
       }
       x.push_back(0.0f);
       x.push_back(1.0f);
-      const std::vector<float> r =
-          run("test_pow_split", x, {static_cast<float>(n), c[0], c[1], c[2]});
-      // The fit's budget (measured by the host on a grid, in the same float arithmetic), plus
-      // the squarings: x^(2^k) by k squarings carries about 2^k roundings of 2^-24, and the
-      // product of at most nine of them at most n + 9, and q's four roundings.
+      std::vector<float> args = {static_cast<float>(n)};
+      args.insert(args.end(), c.begin(), c.end());
+      const std::vector<float> r = run("test_pow_split", x, args);
+      // The fit's budget (measured by the host on a grid, in the same float arithmetic, q's
+      // roundings included), plus the squarings: x^(2^k) by k squarings carries about 2^k
+      // roundings of 2^-24, and the product of at most nine of them at most n + 9, and the
+      // product with q one more.
       const double bound = fit_budget() + (n + 16) * std::ldexp(1.0, -24);
       double max_rel = 0;
       for (std::size_t i = 0; i < x.size(); ++i) {
@@ -319,8 +321,18 @@ class SplitPower : public KernelMath {
     std::printf("pow_split (%s): max relative error %.3g at p = %g\n", to_string(GetParam()), worst,
                 worst_p);
   }
+
+  // The degree the host chose at each exponent: the lowest that meets the mode's budget, since
+  // each degree costs a multiply-add per light.
+  void expect_degrees(std::initializer_list<std::pair<float, unsigned>> expected) const {
+    for (const auto& [p, degree] : expected)
+      EXPECT_EQ(power_fit_degree(fit(p)), degree) << "p = " << p;
+  }
 };
 
+// Neither mode fits these: integers (exact repeated squaring), exponents from 512 on (the
+// integer part has more bits than the squaring loop), ones too small for a polynomial of
+// degree 5 to reach either budget, and invalid ones.
 const std::initializer_list<float> kNeverFitted = {0.0f,
                                                    1.0f,
                                                    32.0f,
@@ -328,8 +340,7 @@ const std::initializer_list<float> kNeverFitted = {0.0f,
                                                    0.25f,
                                                    1.5f,
                                                    8.5f,
-                                                   16.5f,
-                                                   20.5f,
+                                                   10.5f,
                                                    512.5f,
                                                    1000.7f,
                                                    1e6f,
@@ -340,16 +351,21 @@ const std::initializer_list<float> kNeverFitted = {0.0f,
 class FastPower : public SplitPower {};
 
 TEST_P(FastPower, FitIsMadeOnlyWhereItBeatsTheOtherPaths) {
-  // Integers take the exact squaring path; below about 22 the interval where x^p matters is too
-  // wide for a cubic; from 512 on the integer part has more bits than the squaring loop.
   expect_no_fit(kNeverFitted);
-  for (float p : {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f})
+  for (float p : {11.5f, 16.5f, 20.5f, 22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f})
     EXPECT_GT(fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
+}
+
+TEST_P(FastPower, FitTakesTheLowestDegreeThatMeetsTheBudget) {
+  // Against fast's 2^-12 = 2.4e-4. A separate float emulation of the interpolation (numpy)
+  // gave: at p = 11.5 cubic 3.3e-3, quartic 6.8e-4, degree 5 1.5e-4; at 16.5 cubic 7.3e-4,
+  // quartic 1.1e-4; at 20.5 cubic 3.0e-4, quartic 3.5e-5; at 22.5 cubic 2.0e-4.
+  expect_degrees({{11.5f, 5u}, {16.5f, 4u}, {20.5f, 4u}, {22.5f, 3u}, {31.5f, 3u}, {100.3f, 3u}});
 }
 
 TEST_P(FastPower, SplitPowerRelativeErrorWhereTheResultMatters) {
   expect_split_power_within_its_budget(
-      {22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f});
+      {11.5f, 16.5f, 20.5f, 22.5f, 24.25f, 31.5f, 40.7f, 63.9f, 100.3f, 255.5f, 511.9f});
 }
 
 INSTANTIATE_TEST_SUITE_P(FastMode, FastPower, testing::Values(Precision::Fast),
@@ -360,16 +376,24 @@ INSTANTIATE_TEST_SUITE_P(FastMode, FastPower, testing::Values(Precision::Fast),
 class PrecisePower : public SplitPower {};
 
 TEST_P(PrecisePower, FitIsMadeOnlyWhereItIsMoreAccurateThanExp2AndLog2) {
-  // As fast's, and also not below about 45, where a cubic misses precise's 2^-17: the bench
-  // scene's 31.5 keeps exp2(p log2 x) in precise.
+  // As fast's, and also not below about 20, where degree 5 misses precise's 2^-17.
   expect_no_fit(kNeverFitted);
-  expect_no_fit({22.5f, 24.25f, 31.5f, 40.7f});
-  for (float p : {50.5f, 63.9f, 100.3f, 255.5f, 511.9f})
+  expect_no_fit({11.5f, 15.5f, 16.5f});
+  for (float p : {20.5f, 22.5f, 24.25f, 31.5f, 40.7f, 50.5f, 63.9f, 100.3f, 255.5f, 511.9f})
     EXPECT_GT(fit(p)[0], 0.0f) << "p = " << p << " should be fitted";
 }
 
+TEST_P(PrecisePower, FitTakesTheLowestDegreeThatMeetsTheBudget) {
+  // Against 2^-17 plus the squarings' (n + 16) 2^-24, about 1e-5. The same emulation: at
+  // p = 20.5 quartic 3.5e-5, degree 5 5.1e-6; at 22.5 quartic 2.2e-5, degree 5 3.2e-6; at 31.5
+  // cubic 5.1e-5, quartic 4.8e-6 (the bench scene's exponent); at 40.7 cubic 1.4e-5, quartic
+  // 2.5e-6; at 50.5 cubic 8.9e-6.
+  expect_degrees({{20.5f, 5u}, {22.5f, 5u}, {31.5f, 4u}, {40.7f, 4u}, {50.5f, 3u}, {100.3f, 3u}});
+}
+
 TEST_P(PrecisePower, SplitPowerRelativeErrorWhereTheResultMatters) {
-  expect_split_power_within_its_budget({50.5f, 63.9f, 100.3f, 255.5f, 511.9f});
+  expect_split_power_within_its_budget(
+      {20.5f, 22.5f, 24.25f, 31.5f, 40.7f, 50.5f, 63.9f, 100.3f, 255.5f, 511.9f});
 }
 
 INSTANTIATE_TEST_SUITE_P(PreciseMode, PrecisePower, testing::Values(Precision::Precise),

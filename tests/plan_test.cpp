@@ -18,9 +18,11 @@ Scene base_scene() {
   return test::random_scene(rng, {1, 3, 2, SpecularModel::Phong, false, 2});
 }
 
-std::string options_of(const Scene& scene, bool specialise = true) {
+std::string options_of(const Scene& scene, bool specialise = true,
+                       Precision precision = Precision::Precise) {
   ShadeOptions o;
   o.specialise = specialise ? Specialise::Always : Specialise::Never;
+  o.precision = precision;
   return kernel_config(test::context().device(), o, scene, derive_lights(scene)).build_options();
 }
 
@@ -92,6 +94,25 @@ TEST(Plan, OneIntegerShininessIsCompiledInAndOthersAreNot) {
   // A material without a specular colour does not count.
   d.materials[1].specular = {0, 0, 0};
   EXPECT_EQ(options_of(Scene(d)), uniform);
+}
+
+// One shared non-integer shininess that the mode fits (host/lib/power_fit.hpp): its integer
+// part is squared in straight-line code and only its fit's terms are evaluated. At 31.5 precise
+// needs a quartic (a cubic is 5.1e-5 off, over its 1e-5) and fast's cubic is within its 2^-12;
+// 10.5 is fitted by neither, and the reference precision fits nothing.
+TEST(Plan, OneFittedShininessCompilesItsIntegerPartAndItsFitsDegree) {
+  SceneDesc d = base_scene().desc();
+  for (auto& m : d.materials) m.shininess = 31.5f;
+  const std::string precise = options_of(Scene(d), true, Precision::Precise);
+  EXPECT_NE(precise.find("-DCLSHADE_SPLIT_N=31u -DCLSHADE_SPLIT_DEGREE=4 "), std::string::npos)
+      << precise;
+  const std::string fast = options_of(Scene(d), true, Precision::Fast);
+  EXPECT_NE(fast.find("-DCLSHADE_SPLIT_N=31u -DCLSHADE_SPLIT_DEGREE=3 "), std::string::npos)
+      << fast;
+  EXPECT_EQ(options_of(Scene(d), true, Precision::Reference).find("SPLIT"), std::string::npos);
+  for (auto& m : d.materials) m.shininess = 10.5f;
+  for (Precision p : {Precision::Precise, Precision::Fast})
+    EXPECT_EQ(options_of(Scene(d), true, p).find("SPLIT"), std::string::npos) << to_string(p);
 }
 
 TEST(Plan, MatteSceneWithOneSunHasNoSpecularAndOneGroup) {

@@ -108,24 +108,28 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsInEveryMode) {
 }
 
 // The power of one non-integer shininess that the host fits (host/lib/power_fit.hpp): the
-// specialised kernel squares for its integer part in straight-line code (CLSHADE_SPLIT_N), the
-// generic one in a loop over the bits of the material's; the same products in the same order.
-// Combinations 3 and 6 have one material (the split power's case), 10 four materials of the same
-// shininess (work-items whose lanes share one of them take it, the others exp2 and log2).
+// specialised kernel squares for its integer part in straight-line code (CLSHADE_SPLIT_N) and
+// evaluates its fit's terms (CLSHADE_SPLIT_DEGREE), the generic one squares in a loop over the
+// bits of the material's and evaluates all five terms, those above the fit's degree 0: the same
+// products in the same order, the zero terms changing no bit. Combinations 3 and 6 have one
+// material (the split power's case), 10 four materials of the same shininess (work-items whose
+// lanes share one of them take it, the others exp2 and log2). Fast fits 11.5 with degree 5 and
+// 100.3 with a cubic.
 TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithFastsSplitPower) {
   for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
     for (bool half : {false, true})
-      for (float shininess : {31.5f, 100.3f})
+      for (float shininess : {11.5f, 100.3f})
         for (int combo : {3, 6, 10})
           expect_identical(combo, {Precision::Fast, shape, half}, true, shininess);
 }
 
-// Precise fits from about 45 on: 100.3 takes the split power there, 31.5 exp2 and log2.
+// Precise fits 22.5 with degree 5 and 31.5 with a quartic.
 TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithPrecisesSplitPower) {
   for (KernelShape shape : {KernelShape::Vector, KernelShape::Scalar})
     for (bool half : {false, true})
-      for (int combo : {3, 6, 10})
-        expect_identical(combo, {Precision::Precise, shape, half}, true, 100.3f);
+      for (float shininess : {22.5f, 31.5f})
+        for (int combo : {3, 6, 10})
+          expect_identical(combo, {Precision::Precise, shape, half}, true, shininess);
 }
 
 // A scene without lights: the generic kernel skips the samples' geometry then, as the specialised

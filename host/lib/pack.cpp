@@ -18,10 +18,11 @@ static_assert(offsetof(clshade_light_f32, kind) == 80, "light layout");
 static_assert(sizeof(clshade_light_f64) == 192, "light layout");
 static_assert(offsetof(clshade_light_f64, att_q) == 128, "light layout");
 static_assert(offsetof(clshade_light_f64, kind) == 160, "light layout");
-static_assert(sizeof(clshade_material_f32) == 64, "material layout");
+static_assert(sizeof(clshade_material_f32) == 80, "material layout");
 static_assert(offsetof(clshade_material_f32, emission_r) == 48, "material layout");
 static_assert(offsetof(clshade_material_f32, pow_fit_c1) == 28, "material layout");
-static_assert(sizeof(clshade_material_f64) == 128, "material layout");
+static_assert(offsetof(clshade_material_f32, pow_fit_c4) == 64, "material layout");
+static_assert(sizeof(clshade_material_f64) == 160, "material layout");
 static_assert(sizeof(clshade_frame_f32) == 48, "frame layout");
 static_assert(offsetof(clshade_frame_f32, origin_x) == 32, "frame layout");
 static_assert(sizeof(clshade_frame_f64) == 96, "frame layout");
@@ -99,10 +100,12 @@ std::vector<unsigned char> pack_materials(const Scene& scene, const PowerModel& 
     // A material without a specular colour multiplies its power by 0: give it the shininess
     // the others share, so that it never sends a work-item down another power path.
     p.shininess = (!has_specular && power.common_shininess) ? *power.common_shininess : m.shininess;
-    const std::array<float, 3> c = power_fit(precision, static_cast<float>(p.shininess));
+    const PowerFit c = power_fit(precision, static_cast<float>(p.shininess));
     p.pow_fit_c1 = c[0];
     p.pow_fit_c2 = c[1];
     p.pow_fit_c3 = c[2];
+    p.pow_fit_c4 = c[3];
+    p.pow_fit_c5 = c[4];
     append(out, p);
   }
   return out;

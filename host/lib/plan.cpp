@@ -77,10 +77,13 @@ std::string KernelConfig::build_options() const {
      << " -DCLSHADE_POW=" << kPowNames[power.pow_class];
   if (power.uniform_shininess) os << " -DCLSHADE_SHININESS=" << *power.uniform_shininess << "u";
   // The split power of a shared non-integer shininess: its integer part, squared in
-  // straight-line code.
-  if (power.pow_class == CLSHADE_POW_ANY && power.common_shininess &&
-      power_fit(precision, *power.common_shininess)[0] != 0.0f)
-    os << " -DCLSHADE_SPLIT_N=" << static_cast<unsigned>(*power.common_shininess) << "u";
+  // straight-line code, and its fit's degree, the terms the kernel evaluates.
+  if (power.pow_class == CLSHADE_POW_ANY && power.common_shininess) {
+    const unsigned degree = power_fit_degree(power_fit(precision, *power.common_shininess));
+    if (degree != 0)
+      os << " -DCLSHADE_SPLIT_N=" << static_cast<unsigned>(*power.common_shininess)
+         << "u -DCLSHADE_SPLIT_DEGREE=" << degree;
+  }
   os << " -DCLSHADE_AMBIENT=" << (ambient ? 1 : 0) << " -DCLSHADE_GROUP_COUNT=" << groups.size()
      << "u -DCLSHADE_LIGHT_GROUPS(X)=";
   // X(group, kind, form, cone, ranged) for each group; no spaces (options split on them).
