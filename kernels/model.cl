@@ -183,30 +183,42 @@ typedef struct {
   realv ax, ay, az, ai, d, d2, inv_d;
 } reach_t;
 
-/* Squared distances the plain path takes: outside [2^-100, 2^100] (2^-1000, 2^1000 in double)
- * the square has lost or is about to lose its precision, and the work-item is shaded again by
- * the robust path. Bit patterns: a distance is in range when its pattern minus LOW is at most
- * SPAN, which an unsigned comparison tests in one go. */
+/* The squared distances the plain path takes: from 2^-100 (2^-1000 in double) to the largest
+ * finite one. Below, a component's square may have been flushed to zero while the others were
+ * not, which loses d^2's precision; where d^2 overflows, 1 / |a| is lost. The work-item is then
+ * shaded again by the robust path. Above 2^100 every step of the plain path stays finite: the
+ * attenuation's denominator is clamped to the largest float, the range window to 0.
+ *
+ * `far` tests both ends in one multiply-add per light: a term ai 2^78 (2^524 in double)
+ * overflows where ai >= 2^50, d^2 <= 2^-100, and ai is NaN where d^2 is infinite (the
+ * estimate's Newton step forms 0 * inf). The sum stays finite while every light of the lane is
+ * in range; a few lights just outside 2^-50 may overflow it too, and take the robust path,
+ * which is as accurate there. Where the built-in reciprocal square root gives 0 for an infinite
+ * d^2, d = d^2 ai is NaN instead, and is added too. Measured on a plain PoCL kernel of the same
+ * light loop (AVX2, AMD EPYC Zen 1): the integer test this replaced, a subtraction and an
+ * unsigned maximum of d^2's bits, cost 5% with six colour sums and 13% with three, the
+ * multiply-add 2% (docs/PERFORMANCE.md). */
 #ifdef CLSHADE_REAL_IS_DOUBLE
-#define REACH_LOW 0x0170000000000000ul  /* 2^-1000 */
-#define REACH_SPAN 0x7d00000000000000ul /* 2^1000 - 2^-1000, in patterns */
+#define REACH_FAR_SCALE 0x1p524
 #else
-#define REACH_LOW 0x0d800000u  /* 2^-100 */
-#define REACH_SPAN 0x64000000u /* 2^100 - 2^-100, in patterns */
+#define REACH_FAR_SCALE 0x1p78f
 #endif
 
-/* The plain path: one reciprocal square root per light. `far` collects, lane by lane, how far
- * each squared distance is outside its range (0 when every one is inside). */
-CLSHADE_INLINE reach_t reach_plain(const realv wx, const realv wy, const realv wz, uintv* far) {
+/* The plain path: one reciprocal square root per light; `far` as above. */
+CLSHADE_INLINE reach_t reach_plain(const realv wx, const realv wy, const realv wz, realv* far) {
   reach_t r;
   r.ax = wx;
   r.ay = wy;
   r.az = wz;
   r.d2 = wx * wx + wy * wy + wz * wz;
-  *far = max(*far, AS_UINTV(r.d2) - REACH_LOW);
   r.ai = clshade_rsqrt_nr(r.d2);
   r.d = r.d2 * r.ai;
   r.inv_d = r.ai;
+#ifdef CLSHADE_HAVE_ESTIMATES
+  *far = fma(r.ai, (REAL)REACH_FAR_SCALE, *far);
+#else
+  *far = fma(r.ai, (REAL)REACH_FAR_SCALE, *far + r.d);
+#endif
   return r;
 }
 
@@ -258,7 +270,7 @@ CLSHADE_INLINE realv attenuation(const light_t* light, const uint form, const re
 CLSHADE_INLINE void add_light(__global const light_t* restrict light_ptr, const uint kind,
                               const uint form, const int cone, const int ranged, const uint spec,
                               const uint pow_class, const int ambient, const int robust,
-                              const sample_t* smp, sums_t* acc, uintv* far) {
+                              const sample_t* smp, sums_t* acc, realv* far) {
   const light_t light = *light_ptr;
   realv ax, ay, az, ai, weight; /* the direction to the light is a * ai; weight is att * spot */
   if (kind == CLSHADE_LIGHT_DIRECTIONAL) {

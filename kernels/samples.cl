@@ -134,7 +134,7 @@ CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
                                __global const uint* restrict tile_starts,
                                __global const uint* restrict tile_lights, const ulong tile_row,
                                const clshade_dispatch* a, const int robust, const sample_t* smp,
-                               sums_t* acc, uintv* far) {
+                               sums_t* acc, realv* far) {
   const int culled = tile_starts != 0;
   const uint spec = SPEC_OF(a->flags);
   const int ambient = AMBIENT_OF(a->flags);
@@ -384,11 +384,12 @@ CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
     const ulong tile_row =
         tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
                     : 0ul;
-    uintv far = (uintv)0;
+    realv far = ZERO;
     const int robust = mode == MODE_ROBUST;
     add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
-    /* Some lane has a light 1e-30 or 1e20 away: only the robust path shades the work-item. */
-    if (!robust && ANY(far > (uintv)REACH_SPAN)) return 0;
+    /* Some lane has a light 1e-30 or 1e20 away (`far` is infinite or NaN): only the robust path
+     * shades the work-item. */
+    if (!robust && ANY(!(far <= REAL_MAX))) return 0;
   }
 
   const shaded_t o = finish(&acc, k.ka, k.kd, k.ks, k.ke, &frame, keep, use_keep,

@@ -862,6 +862,39 @@ TEST_P(LightAtDistance1e20, IsWithinTheBound) {
   }
 }
 
+TEST_P(Extremes, LightsFrom1e15To1e19AwayAreWithinTheBound) {
+  // d^2 from 4e30 to 1e38: beyond 2^100, where the plain path once handed over to the robust
+  // one, and still finite, so the plain path takes them (kernels/model.cl, reach_plain). The
+  // attenuations keep the light visible there (k_l d or k_q d^2 of order 1, k_q a normal
+  // float: a denormal coefficient is flushed to 0 on the device); a spot cone, and a
+  // range window of ten times the distance up to 1e17 (a range whose square is beyond float, as
+  // 1e20 is, is not represented: its window is 1), with the Phong and Blinn highlights head-on
+  // and off-axis.
+  const Material m = material({0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}, 10.0f);
+  const Vec3 ambient{0.25f, 0.25f, 0.25f};
+  for (float d : {2e15f, 1e17f, 1e19f}) {
+    for (const Vec3& att : {Vec3{1, 0, 0}, Vec3{0, 1 / d, 0}, Vec3{0.5f, 0, 4 / d / d}}) {
+      std::vector<std::pair<std::string, Light>> lights = {
+          {"point", point({0, 0, d}, {1, 1, 1}, att, ambient)},
+          {"spot", spot({0, 0, d}, {0, 0, -1}, 60, 2, {1, 1, 1}, ambient)}};
+      lights[1].second.attenuation = att;
+      if (d <= 1e17f) {
+        Light ranged = point({0, 0, d}, {1, 1, 1}, att, ambient);
+        ranged.range = 10 * d;
+        lights.push_back({"ranged point", ranged});
+      }
+      for (const auto& [name, l] : lights)
+        for (SpecularModel model : {SpecularModel::Phong, SpecularModel::Blinn}) {
+          const Scene scene = make_scene({0, 0, 4}, {m}, {l}, model);
+          expect_near_reference(scene, {{{0, 0, 0}, {0, 0, 1}}, {{0.5f, 0, 0}, {0, 0.6f, 0.8f}}},
+                                name + " at " + std::to_string(d) + ", attenuation (" +
+                                    std::to_string(att[0]) + ", " + std::to_string(att[1]) + ", " +
+                                    std::to_string(att[2]) + "), " + to_string(model));
+        }
+    }
+  }
+}
+
 TEST_P(Extremes, AttenuationWhereTheDenominatorTermsOverflowFloat) {
   // d = 1e19: d^2 = 1e38 is finite but k_q d^2 or k_l d is not; the light is then 1/inf = 0
   // in float, and the double reference's 1e-41 is far below every bound's absolute floor.
