@@ -316,6 +316,8 @@ class SplitPower : public KernelMath {
         max_rel = std::max(max_rel, std::abs(r[i] - want) / want);
       }
       EXPECT_LE(max_rel, bound) << "p = " << p;
+      std::printf("  p = %g, degree %u: max relative error %.3g\n", p, power_fit_degree(c),
+                  max_rel);
       if (max_rel > worst) worst = max_rel, worst_p = p;
     }
     std::printf("pow_split (%s): max relative error %.3g at p = %g\n", to_string(GetParam()), worst,
