@@ -122,8 +122,8 @@ PowerFit fit(float shininess, double budget, double per_squaring) {
 }
 
 // Every call packs its materials and names its program with the fits: each distinct shininess
-// is fitted (and checked, about 0.2 ms a degree tried) once per process and mode. Leaked on purpose, so that
-// no call made during static destruction finds it gone.
+// is fitted (and checked, about 0.2 ms a degree tried) once per process and mode. Leaked on
+// purpose, so that no call made during static destruction finds it gone.
 PowerFit remembered_fit(float shininess, bool precise) {
   static std::mutex mutex;
   static auto* memo = new std::unordered_map<std::uint64_t, PowerFit>();
