@@ -7,6 +7,16 @@
 #endif
 #define W CLSHADE_LANES
 
+/* A work-item of the vector shape may take several blocks of W samples (CLSHADE_BLOCKS, 1 unless
+ * the host asks for more): every light is evaluated for each block in turn, so that the blocks'
+ * dependency chains lie side by side in the light loop. W stays the width of the model's values;
+ * ITEM is the samples of one work-item. */
+#ifndef CLSHADE_BLOCKS
+#define CLSHADE_BLOCKS 1
+#endif
+#define BLOCKS CLSHADE_BLOCKS
+#define ITEM (W * BLOCKS)
+
 /* Every helper is inlined into its caller, whatever the compiler's cost model says: a work-item
  * is one straight loop body, and a call would keep its values in memory. */
 #define CLSHADE_INLINE static inline __attribute__((always_inline))
@@ -86,7 +96,17 @@ typedef clshade_frame_f32 frame_t;
 #define uint32v CLSHADE_CAT(uint, W)
 #define LOADV(ptr) CLSHADE_CAT(vload, W)(0, (ptr))
 #define STOREV(v, ptr) CLSHADE_CAT(vstore, W)((v), 0, (ptr))
+/* Some lane's sign bit set, from an or of the lanes where the compiler has one: the built-in
+ * any() of PoCL 3.1 tests the lanes one at a time, with a branch each (about 50 instructions for
+ * sixteen lanes, several times per work-item). */
+#if defined(__has_builtin)
+#if __has_builtin(__builtin_reduce_or)
+#define ANY(cond) (__builtin_reduce_or(cond) < 0)
+#endif
+#endif
+#ifndef ANY
 #define ANY(cond) any(cond)
+#endif
 #define LANE0(v) ((v).s0)
 #define AND_NOT(mask, off) ((mask) & ~(off)) /* vector comparisons give 0 or -1 */
 #endif

@@ -3,10 +3,12 @@
  * (shade.cl, shade_general.cl, validate_samples.cl), so that a new feature set compiles one
  * small program. The
  * host builds them with
- *   -DCLSHADE_LANES=<1|2|4|8|16>  samples per work-item: 1 is the scalar shape (one sample per
+ *   -DCLSHADE_LANES=<1|2|4|8|16>  samples per block: 1 is the scalar shape (one sample per
  *                                 work-item, for GPUs), more the vector shape (CPU SIMD); a
  *                                 dispatch is always a whole number of work-items (the host
  *                                 pads the tail of a call)
+ *   -DCLSHADE_BLOCKS=<n>          blocks per work-item of the vector shape (1 if not given):
+ *                                 the host's 32 samples per work-item are two blocks of 16
  *   -DCLSHADE_PRECISION=<0|1|2>   reference (double), precise, fast
  *   -DCLSHADE_HALF_STORAGE        positions, normals and outputs stored as 16-bit halves
  * and, for the specialised kernel (host/lib/plan.cpp), CLSHADE_SPECIALISED, CLSHADE_SPEC,
@@ -74,9 +76,33 @@ CLSHADE_INLINE void store_rgb8(__global float* restrict o, const float8 r, const
   vstore8(shuffle2(t2, b, (uint8)(0, 13, 2, 3, 14, 5, 6, 15)), 0, o + 16);
 }
 
+#if W == 16 && defined(__AVX512F__) && __has_builtin(__builtin_ia32_vpermi2varps512)
+/* Sixteen samples' r, g, b as 48 interleaved floats where a register holds sixteen: two
+ * two-source permutes and one store per sixteen floats. Written as shuffles, the compiler merged
+ * each pair into one three-source shuffle and built it from 128-bit pieces (about 70
+ * instructions and twelve 16-byte stores); the permute builtin keeps the pairs. */
+#define CLSHADE_STORE_RGB16 1
+typedef float16 __attribute__((aligned(4))) clshade_float16_unaligned;
+CLSHADE_INLINE float16 permute2(const float16 a, const int16 index, const float16 b) {
+  return __builtin_ia32_vpermi2varps512(a, index, b); /* index < 16: a, else b */
+}
+CLSHADE_INLINE void store_rgb16(__global float* restrict o, const float16 r, const float16 g,
+                                const float16 b) {
+  __global clshade_float16_unaligned* v = (__global clshade_float16_unaligned*)o;
+  v[0] = permute2(permute2(r, (int16)(0, 16, 0, 1, 17, 0, 2, 18, 0, 3, 19, 0, 4, 20, 0, 5), g),
+                  (int16)(0, 1, 16, 3, 4, 17, 6, 7, 18, 9, 10, 19, 12, 13, 20, 15), b);
+  v[1] = permute2(permute2(r, (int16)(21, 0, 6, 22, 0, 7, 23, 0, 8, 24, 0, 9, 25, 0, 10, 26), g),
+                  (int16)(0, 21, 2, 3, 22, 5, 6, 23, 8, 9, 24, 11, 12, 25, 14, 15), b);
+  v[2] = permute2(permute2(r, (int16)(0, 11, 27, 0, 12, 28, 0, 13, 29, 0, 14, 30, 0, 15, 31, 0), g),
+                  (int16)(26, 1, 2, 27, 4, 5, 28, 7, 8, 29, 10, 11, 30, 13, 14, 31), b);
+}
+#endif
+
 CLSHADE_INLINE void store_rgb(__global float* restrict out, const ulong s, const rgbv c) {
 #if W == 8
   store_rgb8(out + 3 * s, c.r, c.g, c.b);
+#elif defined(CLSHADE_STORE_RGB16)
+  store_rgb16(out + 3 * s, c.r, c.g, c.b);
 #else
   store_rgb8(out + 3 * s, c.r.lo, c.g.lo, c.b.lo);
   store_rgb8(out + 3 * s + 24, c.r.hi, c.g.hi, c.b.hi);
@@ -127,6 +153,9 @@ CLSHADE_INLINE void store_rgb(__global OUT_T* restrict out, const ulong s, const
 #define CLSHADE_LIGHT_LOOP_UNROLL
 #endif
 
+/* Each block of a work-item's samples in turn (lanes.h), unrolled. */
+#define FOR_BLOCKS(b) _Pragma("unroll") for (uint b = 0u; b < (uint)BLOCKS; ++b)
+
 /* Every light, group by group in packing order; with culling (tile_starts) only the tile's
  * lists. kind, form, cone and range come from each light, except in the specialised kernel's
  * plain pass, where each group's are compile-time constants. */
@@ -134,21 +163,22 @@ CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
                                __global const uint* restrict tile_starts,
                                __global const uint* restrict tile_lights, const ulong tile_row,
                                const clshade_dispatch* a, const int robust, const sample_t* smp,
-                               sums_t* acc, realv* far) {
+                               sums_t* acc, realv* far) { /* smp, acc, far: one per block */
   const int culled = tile_starts != 0;
   const uint spec = SPEC_OF(a->flags);
   const int ambient = AMBIENT_OF(a->flags);
 #ifdef CLSHADE_SPECIALISED
   if (!robust) {
-#define CLSHADE_GROUP(g, kind, form, cone, ranged)                                               \
-  {                                                                                              \
-    const uint begin = culled ? tile_starts[tile_row + (g)] : a->group_start[g];                 \
-    const uint end = culled ? tile_starts[tile_row + (g) + 1u] : a->group_start[(g) + 1u];       \
-    CLSHADE_LIGHT_LOOP_UNROLL for (uint k = begin; k < end; ++k) {                               \
-      const uint li = culled ? tile_lights[k] : k;                                               \
-      add_light(lights + li, (kind), (form), (cone), (ranged), spec, POW_CLASS, ambient, 0, smp, \
-                acc, far);                                                                       \
-    }                                                                                            \
+#define CLSHADE_GROUP(g, kind, form, cone, ranged)                                          \
+  {                                                                                         \
+    const uint begin = culled ? tile_starts[tile_row + (g)] : a->group_start[g];            \
+    const uint end = culled ? tile_starts[tile_row + (g) + 1u] : a->group_start[(g) + 1u];  \
+    CLSHADE_LIGHT_LOOP_UNROLL for (uint k = begin; k < end; ++k) {                          \
+      const uint li = culled ? tile_lights[k] : k;                                          \
+      FOR_BLOCKS(b)                                                                         \
+      add_light(lights + li, (kind), (form), (cone), (ranged), spec, POW_CLASS, ambient, 0, \
+                smp + b, acc + b, far + b);                                                 \
+    }                                                                                       \
   }
     CLSHADE_LIGHT_GROUPS(CLSHADE_GROUP)
 #undef CLSHADE_GROUP
@@ -163,10 +193,14 @@ CLSHADE_INLINE void add_lights(__global const light_t* restrict lights,
       __global const light_t* light = lights + (culled ? tile_lights[k] : k);
       const uint kind = light->kind, form = light->form;
       const int cone = light->has_cone != 0u, ranged = light->has_range != 0u;
-      if (robust)
-        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 1, smp, acc, far);
-      else
-        add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 0, smp, acc, far);
+      FOR_BLOCKS(b) {
+        if (robust)
+          add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 1, smp + b, acc + b,
+                    far + b);
+        else
+          add_light(light, kind, form, cone, ranged, spec, POW_CLASS, ambient, 0, smp + b, acc + b,
+                    far + b);
+      }
     }
   }
 }
@@ -323,78 +357,105 @@ CLSHADE_INLINE void store_outputs(__global OUT_T* restrict out_rgb,
   const clshade_dispatch *args, const frame_t *frame_ptr, BUFFER_PARAMETERS(const), const ulong s
 #define SAMPLES_ARGUMENTS args, frame_ptr, BUFFER_ARGUMENTS, s
 
-/* Shades the W samples from s, or returns 0 without writing anything when `mode` cannot. */
+/* Shades the ITEM samples from s, block by block, or returns 0 without writing anything when
+ * `mode` cannot take one of its blocks. */
 CLSHADE_INLINE int shade_samples(SAMPLES_PARAMETERS, const int mode) {
   const frame_t frame = *frame_ptr;
-  intv keep;
-  int use_keep;
-  if (!lane_keep(args, px, py, pz, nx_in, ny_in, nz_in, mask, state, s, mode, &keep, &use_keep))
-    return 0;
+  intv keep[BLOCKS];
+  int use_keep[BLOCKS];
+  int background = 1;
+  FOR_BLOCKS(b) {
+    if (!lane_keep(args, px, py, pz, nx_in, ny_in, nz_in, mask, state, s + b * W, mode, keep + b,
+                   use_keep + b))
+      return 0;
+    background = background && use_keep[b] && !ANY(keep[b]);
+  }
   /* Background only (a G-buffer's sky): nothing to shade, the outputs are 0. */
-  if (use_keep && !ANY(keep)) {
+  if (background) {
     shaded_t zero;
     zero.beauty = zero.ambient = zero.diffuse = zero.specular = rgb_splat(0, 0, 0);
-    store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s, &zero);
+    FOR_BLOCKS(b) store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s + b * W, &zero);
     return 1;
   }
 
   /* Material of each lane; indices beyond the table are clamped (the host rejects them before
-   * dispatch; this only keeps the device from reading out of bounds). */
-  uint32v id = (uint32v)0u;
-  if (material_u32)
-    id = min(LOADV(material_u32 + s), (uint32v)(args->material_count - 1u));
-  else if (material_u16)
-    id = min(CONVERT_UINT32V(LOADV(material_u16 + s)), (uint32v)(args->material_count - 1u));
-  const int one_material = !ANY(id != (uint32v)LANE0(id));
+   * dispatch; this only keeps the device from reading out of bounds). One material when every
+   * lane of every block has the first lane's. */
+  uint32v id[BLOCKS];
+  FOR_BLOCKS(b) {
+    id[b] = (uint32v)0u;
+    if (material_u32)
+      id[b] = min(LOADV(material_u32 + s + b * W), (uint32v)(args->material_count - 1u));
+    else if (material_u16)
+      id[b] = min(CONVERT_UINT32V(LOADV(material_u16 + s + b * W)),
+                  (uint32v)(args->material_count - 1u));
+  }
+  int one_material = 1;
+  FOR_BLOCKS(b) one_material = one_material && !ANY(id[b] != (uint32v)LANE0(id[0]));
   if (mode == MODE_PLAIN && !one_material) return 0;
 
   /* Without lights the sums stay 0 and the samples' geometry is never needed: the generic
    * kernel skips it as the specialised one, whose light loop is empty, does at compile time.
    * (The specialised kernel folds both tests below into the code without them.) */
   const int lit = GROUP_COUNT(args) != 0u;
-  sample_t smp;
-  if (lit) {
-    /* Positions relative to the dispatch's origin (0 except for the reference precision). */
-    const realv vx = TO_REALV(LOADV(px + s)) - frame.origin_x;
-    const realv vy = TO_REALV(LOADV(py + s)) - frame.origin_y;
-    const realv vz = TO_REALV(LOADV(pz + s)) - frame.origin_z;
-    smp = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + s)), TO_REALV(LOADV(ny_in + s)),
-                      TO_REALV(LOADV(nz_in + s)), &frame);
-  }
-  const material_lanes_t k = lane_materials(materials, id, mode == MODE_PLAIN || one_material);
-  smp.shininess = k.shininess;
-  sums_t acc;
-  acc.ambient = acc.diffuse = acc.specular = rgb_splat(0, 0, 0);
-  if (lit) {
-    smp.power_kind = power_kind(smp.shininess, POW_CLASS);
-    smp.shininess_int = smp.power_kind == POWER_UNIFORM ? (uint)LANE0(smp.shininess) : 0u;
-    smp.shininess_u = CONVERT_UINTV(smp.shininess);
-#if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
-    /* The host fitted this shininess for this precision (it never fits an integer one): the
-     * lanes share one material, hence one non-integer exponent. */
-    if (smp.power_kind == POWER_ANY && k.fit[0] != 0.0f) {
-      smp.power_kind = POWER_SPLIT;
-      smp.shininess_int = (uint)LANE0(smp.shininess);
-#pragma unroll
-      for (uint j = 0; j < CLSHADE_POW_FIT_TERMS; ++j) smp.fit[j] = k.fit[j];
+  sample_t smp[BLOCKS];
+  material_lanes_t k[BLOCKS];
+  sums_t acc[BLOCKS];
+  realv far[BLOCKS];
+  FOR_BLOCKS(b) {
+    const ulong sb = s + b * W;
+    if (lit) {
+      /* Positions relative to the dispatch's origin (0 except for the reference precision). */
+      const realv vx = TO_REALV(LOADV(px + sb)) - frame.origin_x;
+      const realv vy = TO_REALV(LOADV(py + sb)) - frame.origin_y;
+      const realv vz = TO_REALV(LOADV(pz + sb)) - frame.origin_z;
+      smp[b] = make_sample(vx, vy, vz, TO_REALV(LOADV(nx_in + sb)), TO_REALV(LOADV(ny_in + sb)),
+                           TO_REALV(LOADV(nz_in + sb)), &frame);
     }
+    /* One material: read once, for every block. */
+    const int one = mode == MODE_PLAIN || one_material;
+    k[b] = (b > 0 && one) ? k[0] : lane_materials(materials, id[b], one);
+    smp[b].shininess = k[b].shininess;
+    acc[b].ambient = acc[b].diffuse = acc[b].specular = rgb_splat(0, 0, 0);
+    far[b] = ZERO;
+    if (lit) {
+      smp[b].power_kind = power_kind(smp[b].shininess, POW_CLASS);
+      smp[b].shininess_int =
+          smp[b].power_kind == POWER_UNIFORM ? (uint)LANE0(smp[b].shininess) : 0u;
+      smp[b].shininess_u = CONVERT_UINTV(smp[b].shininess);
+#if CLSHADE_PRECISION != CLSHADE_PRECISION_REFERENCE
+      /* The host fitted this shininess for this precision (it never fits an integer one): the
+       * lanes share one material, hence one non-integer exponent. */
+      if (smp[b].power_kind == POWER_ANY && k[b].fit[0] != 0.0f) {
+        smp[b].power_kind = POWER_SPLIT;
+        smp[b].shininess_int = (uint)LANE0(smp[b].shininess);
+#pragma unroll
+        for (uint j = 0; j < CLSHADE_POW_FIT_TERMS; ++j) smp[b].fit[j] = k[b].fit[j];
+      }
 #endif
-
+    }
+  }
+  if (lit) {
     /* Culling: the lanes of a work-item always share a tile (tiles hold whole work-groups). */
     const ulong tile_row =
         tile_starts ? ((args->tile_base + s) >> args->tile_shift) * (ulong)(GROUP_COUNT(args) + 1u)
                     : 0ul;
-    realv far = ZERO;
     const int robust = mode == MODE_ROBUST;
-    add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, &smp, &acc, &far);
+    add_lights(lights, tile_starts, tile_lights, tile_row, args, robust, smp, acc, far);
     /* Some lane has a light 1e-30 or 1e20 away (`far` is infinite or NaN): only the robust path
      * shades the work-item. */
-    if (!robust && ANY(!(far <= REAL_MAX))) return 0;
+    if (!robust) {
+      int out_of_range = 0;
+      FOR_BLOCKS(b) out_of_range = out_of_range || ANY(!(far[b] <= REAL_MAX));
+      if (out_of_range) return 0;
+    }
   }
 
-  const shaded_t o = finish(&acc, k.ka, k.kd, k.ks, k.ke, &frame, keep, use_keep,
-                            (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
-  store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s, &o);
+  FOR_BLOCKS(b) {
+    const shaded_t o = finish(acc + b, k[b].ka, k[b].kd, k[b].ks, k[b].ke, &frame, keep[b],
+                              use_keep[b], (args->flags & CLSHADE_FLAG_CLAMP) != 0u);
+    store_outputs(out_rgb, out_ambient, out_diffuse, out_specular, s + b * W, &o);
+  }
   return 1;
 }
 

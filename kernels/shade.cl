@@ -8,8 +8,8 @@ SHADE_SAMPLES_IN_MODE(shade_plain, MODE_PLAIN)
 __kernel void shade(SHADE_PARAMETERS) {
   const ulong wi = get_global_id(0);
   /* The global size is a whole number of work-groups, so some work-items have nothing. */
-  if (wi * W >= args.count || REJECTED(args, state)) return;
-  if (!shade_plain(SHADE_ARGUMENTS, wi * W))
+  if (wi * ITEM >= args.count || REJECTED(args, state)) return;
+  if (!shade_plain(SHADE_ARGUMENTS, wi * ITEM))
     state[CLSHADE_STATE_LIST + atomic_inc(state + CLSHADE_STATE_GENERAL)] =
-        (uint)(args.tile_base / W + wi);
+        (uint)(args.tile_base / ITEM + wi);
 }

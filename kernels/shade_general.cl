@@ -11,11 +11,11 @@ SHADE_SAMPLES_IN_MODE(shade_robust_mode, MODE_ROBUST)
 __kernel void shade_general(SHADE_PARAMETERS) {
   if (REJECTED(args, state)) return;
   const uint listed = state[CLSHADE_STATE_GENERAL];
-  const ulong first = args.tile_base / W, items = (args.count + W - 1) / W;
+  const ulong first = args.tile_base / ITEM, items = (args.count + ITEM - 1) / ITEM;
   for (uint k = (uint)get_global_id(0); k < listed; k += (uint)get_global_size(0)) {
     const ulong item = state[CLSHADE_STATE_LIST + k];
     if (item < first || item - first >= items) continue; /* another dispatch's */
-    const ulong s = (item - first) * W;
+    const ulong s = (item - first) * ITEM;
     if (!shade_general_mode(SHADE_ARGUMENTS, s)) shade_robust_mode(SHADE_ARGUMENTS, s);
   }
 }

@@ -157,6 +157,40 @@ TEST(Plan, TheGenericKernelHasNoSceneOptions) {
   EXPECT_EQ(options_of(Scene(d), false), generic);
 }
 
+// 32 samples per work-item are two blocks of OpenCL C's widest vector, float16.
+TEST(Plan, AWidthOf32IsTwoBlocksOf16) {
+  const Scene scene = base_scene();
+  const LightModel lights = derive_lights(scene);
+  ShadeOptions o;
+  o.shape = KernelShape::Vector;
+  o.vector_width = 32;
+  const Plan plan = make_plan(test::context().device(), o, scene, lights);
+  EXPECT_EQ(plan.config.lanes, 32u);
+  const std::string options = plan.options(KernelRole::Plain);
+  EXPECT_NE(options.find("-DCLSHADE_LANES=16 "), std::string::npos) << options;
+  EXPECT_NE(options.find("-DCLSHADE_BLOCKS=2"), std::string::npos) << options;
+  o.vector_width = 16;
+  const std::string one =
+      make_plan(test::context().device(), o, scene, lights).options(KernelRole::Plain);
+  EXPECT_EQ(one.find("CLSHADE_BLOCKS"), std::string::npos) << one;
+}
+
+// A work-item's samples share one tile's light lists: the chosen width never exceeds the tile,
+// and a given one that does is an error.
+TEST(Plan, TheWorkItemFitsInACullTile) {
+  const Scene scene = base_scene();
+  const LightModel lights = derive_lights(scene);
+  ShadeOptions o;
+  o.shape = KernelShape::Vector;
+  o.cull_threshold = 0.01;
+  o.cull_tile_size = 16;
+  EXPECT_LE(make_plan(test::context().device(), o, scene, lights).config.lanes, 16u);
+  o.vector_width = 32;
+  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+  o.cull_tile_size = 32;
+  EXPECT_EQ(make_plan(test::context().device(), o, scene, lights).config.lanes, 32u);
+}
+
 TEST(Plan, BadWidthsAndPrecisionCombinationsAreRejected) {
   const Scene scene = base_scene();
   const LightModel lights = derive_lights(scene);

@@ -49,6 +49,7 @@ struct Mode {
   Precision precision;
   KernelShape shape;
   bool half;
+  unsigned width = 0;  // ShadeOptions::vector_width
 };
 
 // `shininess` > 0 replaces every material's.
@@ -66,6 +67,7 @@ void expect_identical(int combo, const Mode& mode, bool lit = true, float shinin
   o.precision = mode.precision;
   o.shape = mode.shape;
   o.half_storage = mode.half;
+  o.vector_width = mode.width;
   o.specialise = Specialise::Always;
   Outputs out;
   out.rgb = spec;
@@ -86,9 +88,9 @@ void expect_identical(int combo, const Mode& mode, bool lit = true, float shinin
     }
     EXPECT_EQ(differ, 0u) << "combination " << combo << (lit ? "" : " without lights") << " "
                           << to_string(mode.precision) << " " << to_string(mode.shape)
-                          << (mode.half ? " half" : "") << ": " << what << " differs in " << differ
-                          << " values, first at " << first << ": specialised " << (*a)[first]
-                          << ", generic " << (*b)[first];
+                          << (mode.half ? " half" : "") << " width " << mode.width << ": " << what
+                          << " differs in " << differ << " values, first at " << first
+                          << ": specialised " << (*a)[first] << ", generic " << (*b)[first];
   }
 }
 
@@ -130,6 +132,45 @@ TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsWithPrecisesSpli
       for (float shininess : {22.5f, 31.5f})
         for (int combo : {3, 6, 10})
           expect_identical(combo, {Precision::Precise, shape, half}, true, shininess);
+}
+
+// Work-items of one block of 16 samples and of two (AVX-512's default), whatever the device:
+// the blocks share the light loop, each with its own sums, so both kernels still agree.
+TEST(Specialisation, SpecialisedAndGenericKernelsGiveTheSameBitsAtEachWorkItemWidth) {
+  for (unsigned width : {16u, 32u})
+    for (Precision p : {Precision::Precise, Precision::Fast})
+      for (int combo : {3, 5, 10}) expect_identical(combo, {p, KernelShape::Vector, false, width});
+}
+
+// Two blocks of 16 samples per work-item compute each block as a work-item of 16 would: the same
+// per-lane arithmetic, the same light order. The light positions here are ordinary, so no
+// work-item takes the robust path (which a far light in one block would send the other block
+// to as well).
+TEST(Specialisation, TwoBlocksPerWorkItemGiveTheBitsOfOneBlock) {
+  Shader shader(test::context());
+  for (Precision p : {Precision::Precise, Precision::Fast})
+    for (int combo : {3, 5, 10}) {
+      std::mt19937 rng(52 + combo);
+      int materials = 0;
+      const Scene scene = combination_scene(combo, rng, &materials, true, 0);
+      SampleBuffer s = test::random_samples(rng, 517, materials);
+      const std::size_t n = s.size();
+      std::vector<float> one(3 * n, -1.0f), two(3 * n, -2.0f);
+      ShadeOptions o;
+      o.precision = p;
+      o.shape = KernelShape::Vector;
+      o.vector_width = 16;
+      Outputs out;
+      out.rgb = one;
+      EXPECT_EQ(shader.shade(scene, s.view(), out, o).vector_width, 16u);
+      o.vector_width = 32;
+      out.rgb = two;
+      EXPECT_EQ(shader.shade(scene, s.view(), out, o).vector_width, 32u);
+      std::size_t differ = 0;
+      for (std::size_t k = 0; k < 3 * n; ++k)
+        differ += std::memcmp(&one[k], &two[k], sizeof(float)) != 0;
+      EXPECT_EQ(differ, 0u) << "combination " << combo << " " << to_string(p);
+    }
 }
 
 // A scene without lights: the generic kernel skips the samples' geometry then, as the specialised

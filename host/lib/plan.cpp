@@ -28,8 +28,16 @@ constexpr const char* kSpecNames[] = {"CLSHADE_SPEC_NONE", "CLSHADE_SPEC_PHONG",
 constexpr const char* kPowNames[] = {"CLSHADE_POW_ANY", "CLSHADE_POW_INTEGER",
                                      "CLSHADE_POW_UNIFORM"};
 
+// OpenCL C's widest vector type.
+constexpr unsigned kMaxVectorLanes = 16;
+
+// ShadeOptions::cull_tile_size, or its default.
+unsigned cull_tile(const ShadeOptions& options) {
+  return options.cull_tile_size ? options.cull_tile_size : 256u;
+}
+
 unsigned valid_width(unsigned w) {
-  for (unsigned c : {16u, 8u, 4u, 2u})
+  for (unsigned c : {32u, 16u, 8u, 4u, 2u})
     if (w >= c) return c;
   return 1u;
 }
@@ -65,7 +73,9 @@ std::string KernelConfig::build_options() const {
   // -w: the compiler's notes on wide vectors' calling convention are about functions that are
   // all inlined; a driver prints them to the user's terminal otherwise.
   os << "-cl-std=CL1.2 -w -DCLSHADE_PRECISION=" << static_cast<int>(precision)
-     << " -DCLSHADE_LANES=" << lanes;
+     << " -DCLSHADE_LANES=" << std::min(lanes, kMaxVectorLanes);
+  // Wider work-items are blocks of the widest vector type, interleaved in the light loop.
+  if (lanes > kMaxVectorLanes) os << " -DCLSHADE_BLOCKS=" << lanes / kMaxVectorLanes;
   // Denormals arise only from specular powers and attenuations far below the output's
   // resolution; flushing them avoids the slow path on CPUs. The double reference keeps them.
   if (precision != Precision::Reference) os << " -cl-denorms-are-zero";
@@ -135,13 +145,17 @@ KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, c
   } else if (options.vector_width != 0) {
     c.lanes = options.vector_width;
   } else {
-    // Two registers' worth of float lanes: the chain of one light is long, and two independent
-    // halves keep the FMA units busy (16 on AVX2 and AVX-512 alike, measured in
-    // docs/PERFORMANCE.md); a double lane is twice as wide.
+    // Two registers' worth of float lanes: 16 on AVX2, two blocks of 16 on AVX-512. A work-item
+    // pays a fixed cost (its samples' geometry, the material, the store, the call) that more
+    // samples share, and two independent chains per light keep the FMA units busy; measured in
+    // docs/PERFORMANCE.md. A double lane is twice as wide, and the reference keeps one block.
     const unsigned native =
         std::max(dev.native_vector_width_float, dev.preferred_vector_width_float);
     c.lanes = valid_width(std::max(4u, 2 * native));
-    if (c.precision == Precision::Reference) c.lanes = std::max(2u, c.lanes / 2);
+    if (c.precision == Precision::Reference)
+      c.lanes = std::max(2u, std::min(c.lanes, kMaxVectorLanes) / 2);
+    // A work-item's samples share one tile's light lists.
+    if (options.cull_threshold >= 0) c.lanes = std::min(c.lanes, cull_tile(options));
   }
   if (options.specialise == Specialise::Never) return c;
   // No lights, no light loop to specialise: the generic kernel then skips the samples' geometry
@@ -169,7 +183,13 @@ Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options, const Scene& 
   }
   if (options.vector_width != 0 && valid_width(options.vector_width) != options.vector_width) {
     throw InputError("vector width " + std::to_string(options.vector_width) +
-                     " is not one of 2, 4, 8, 16");
+                     " is not one of 2, 4, 8, 16, 32");
+  }
+  if (options.cull_threshold >= 0 && options.vector_width > cull_tile(options)) {
+    throw InputError("vector width " + std::to_string(options.vector_width) +
+                     " is wider than the cull tile of " + std::to_string(cull_tile(options)) +
+                     " samples; a work-item's samples share one tile: give a width of at most "
+                     "the tile size, or 0");
   }
   Plan plan;
   plan.config = kernel_config(dev, options, scene, lights);

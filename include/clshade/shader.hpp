@@ -55,8 +55,9 @@ enum class Specialise {
 struct ShadeOptions {
   Precision precision = Precision::Precise;
   KernelShape shape = KernelShape::Auto;
-  // Samples per work-item of the vector shape: 0 picks the device's preferred float vector
-  // width (16 on AVX-512); otherwise 2, 4, 8 or 16.
+  // Samples per work-item of the vector shape: 0 lets the library choose from the device's
+  // float vector width (16 on AVX2, 32 on AVX-512, at most the cull tile); otherwise 2, 4, 8,
+  // 16, or 32 (two blocks of 16, evaluated side by side in the light loop).
   unsigned vector_width = 0;
   // Store positions, normals and outputs as 16-bit halves on the device (vload_half /
   // vstore_half, no cl_khr_fp16 needed): half the bytes moved, about 3 significant digits.

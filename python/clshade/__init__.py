@@ -263,9 +263,9 @@ def _options(precision="precise", half_storage=False, shape="auto", specialise=T
     o.image_width = _count("image_width", image_width, 2**62)
     o.cull_normal_cone = _flag("cull_normal_cone", cull_normal_cone)
     o.memory_budget_bytes = _count("memory_budget_bytes", memory_budget_bytes, 2**62)
-    width = _count("vector_width", vector_width, 16)
-    if width not in (0, 2, 4, 8, 16):
-        raise InputError(f"vector_width: {width} is not 0 (the device's), 2, 4, 8 or 16")
+    width = _count("vector_width", vector_width, 32)
+    if width not in (0, 2, 4, 8, 16, 32):
+        raise InputError(f"vector_width: {width} is not 0 (the device's), 2, 4, 8, 16 or 32")
     o.vector_width = width
     return o
 
@@ -482,8 +482,8 @@ class Context:
           cull_normal_cone: also cull lights behind every sample of a tile.
           memory_budget_bytes: device memory one dispatch may use; larger inputs are shaded
             in chunks, with identical results. 0: a quarter of the largest allocation.
-          vector_width: samples per work-item of the vector shape: 0 (the device's), 2, 4, 8
-            or 16.
+          vector_width: samples per work-item of the vector shape: 0 (the device's), 2, 4, 8,
+            16 or 32 (two blocks of 16).
           out: None (a new array), or a writable C-contiguous (N, 3) float32 array that
             receives the colour and is returned (or is the dict's "rgb"): a loop over frames
             then reuses one array for it. It must not overlap the inputs.
