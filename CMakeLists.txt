@@ -63,6 +63,7 @@ add_library(clshade
   host/lib/device.cpp
   host/lib/program_cache.cpp
   host/lib/disk_cache.cpp
+  host/lib/pocl_bundle.cpp
   host/lib/cull.cpp
   host/lib/tile_order.cpp
   host/lib/light_model.cpp

@@ -14,11 +14,13 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <optional>
 #include <random>
 #include <thread>
 
 #include "clshade/clshade.hpp"
+#include "pocl_bundle.hpp"
 #include "program_cache.hpp"
 #include "test_support.hpp"
 
@@ -396,6 +398,7 @@ enum class Damage {
   OtherDevice,
   NewerFormat,
   DriverRefusesBinary,
+  PoclBundleWithoutItsProgram,
 };
 
 const char* damage_name(Damage d) {
@@ -420,8 +423,35 @@ const char* damage_name(Damage d) {
       return "NewerFormat";
     case Damage::DriverRefusesBinary:
       return "DriverRefusesBinary";
+    case Damage::PoclBundleWithoutItsProgram:
+      return "PoclBundleWithoutItsProgram";
   }
   return "?";
+}
+
+// PoCL 3.1's bundle layout (format version 9), written out here from its pocl_binary.c rather
+// than taken from host/lib/pocl_bundle.cpp: a 77-byte header whose u32 at byte 16 is the version,
+// at 20 the kernel count and at 32 the root entry count; then each root entry's u64 size and
+// bytes; then the kernel records.
+constexpr std::size_t kPoclHeader = 77;
+bool is_pocl_v9(const Bytes& b) {
+  return b.size() > kPoclHeader && std::memcmp(b.data(), "poclbin", 8) == 0 && b[16] == 9 &&
+         b[17] == 0 && b[18] == 0 && b[19] == 0;
+}
+std::uint64_t le64(const Bytes& b, std::size_t at) {
+  std::uint64_t v = 0;
+  for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(b[at + i]) << (8 * i);
+  return v;
+}
+// The bundle as PoCL 3.1 writes it when program.bc is gone from its cache at the query: the
+// first root entry's size 0 and its bytes left out.
+Bytes without_program(const Bytes& bundle) {
+  Bytes out(bundle.begin(), bundle.begin() + kPoclHeader);
+  const std::size_t entry = static_cast<std::size_t>(le64(bundle, kPoclHeader));
+  out.insert(out.end(), 8, 0);
+  out.insert(out.end(), bundle.begin() + static_cast<std::ptrdiff_t>(kPoclHeader + 8 + entry),
+             bundle.end());
+  return out;
 }
 
 Bytes damaged(Damage d, const Bytes& file) {
@@ -469,6 +499,12 @@ Bytes damaged(Damage d, const Bytes& file) {
       f = disk_cache::encode(key, junk);
       break;
     }
+    case Damage::PoclBundleWithoutItsProgram:
+      // Checksum and key are right; PoCL 3.1 itself aborts the process that loads this.
+      f = disk_cache::encode(
+          key, without_program(
+                   Bytes(file.begin() + static_cast<std::ptrdiff_t>(binary_at), file.end())));
+      break;
   }
   return f;
 }
@@ -484,6 +520,9 @@ TEST_P(DiskCacheDamage, IsDetectedRebuiltAndRewrittenValid) {
   const fs::path scene_file = scene_entry(files);
   const Bytes good = read_bytes(scene_file);
   const std::string key = key_of(good);
+  if (GetParam() == Damage::PoclBundleWithoutItsProgram &&
+      !is_pocl_v9(Bytes(good.begin() + static_cast<std::ptrdiff_t>(32 + key.size()), good.end())))
+    GTEST_SKIP() << "the device's driver does not write PoCL 3.1 bundles";
   write_bytes(scene_file, damaged(GetParam(), good));
 
   // The damaged entry is rebuilt; the other two load.
@@ -512,8 +551,55 @@ INSTANTIATE_TEST_SUITE_P(
     DiskCache, DiskCacheDamage,
     ::testing::Values(Damage::FlipBinaryBytes, Damage::FlipKeyByte, Damage::TruncateBinary,
                       Damage::TruncateHeader, Damage::Empty, Damage::Garbage, Damage::OtherDriver,
-                      Damage::OtherDevice, Damage::NewerFormat, Damage::DriverRefusesBinary),
+                      Damage::OtherDevice, Damage::NewerFormat, Damage::DriverRefusesBinary,
+                      Damage::PoclBundleWithoutItsProgram),
     [](const ::testing::TestParamInfo<Damage>& info) { return damage_name(info.param); });
+
+pocl_bundle::Verdict check_copy(const Bytes& b, std::string* why = nullptr) {
+  // A copy of exactly the bytes given, so that a read past their end is a sanitizer error.
+  const std::unique_ptr<unsigned char[]> own(new unsigned char[b.size()]);
+  if (!b.empty()) std::memcpy(own.get(), b.data(), b.size());
+  return pocl_bundle::check(own.get(), b.size(), why);
+}
+
+// What the store and load paths ask of a bundle (host/lib/pocl_bundle.hpp), on the bundles a
+// call stores: each is whole; without its program, cut short anywhere, or with no kernel it is
+// broken; another format version, a short header or another driver's bytes are not judged.
+TEST(PoclBundle, StoredBundlesAreWholeAndEveryCutOrEmptiedOneIsBroken) {
+  CacheDir cache;
+  shade_fresh();
+  const auto files = entries(cache.path);
+  ASSERT_EQ(files.size(), kPrograms);
+  for (const fs::path& f : files) {
+    const Bytes file = read_bytes(f);
+    const Bytes bundle(file.begin() + static_cast<std::ptrdiff_t>(32 + key_of(file).size()),
+                       file.end());
+    if (!is_pocl_v9(bundle)) GTEST_SKIP() << "the device's driver does not write PoCL 3.1 bundles";
+    std::string why;
+    EXPECT_EQ(check_copy(bundle, &why), pocl_bundle::Verdict::Whole) << f << ": " << why;
+    EXPECT_EQ(check_copy(without_program(bundle), &why), pocl_bundle::Verdict::Broken);
+    EXPECT_NE(why.find("empty program entry"), std::string::npos) << why;
+    // Every length inside the header's reach and near the end, and 64 spread between.
+    std::vector<std::size_t> cuts;
+    for (std::size_t n = 0; n < 256; ++n) cuts.push_back(n);
+    for (std::size_t n = bundle.size() - 256; n < bundle.size(); ++n) cuts.push_back(n);
+    for (std::size_t k = 1; k < 64; ++k) cuts.push_back(bundle.size() * k / 64);
+    for (std::size_t n : cuts) {
+      const Bytes cut(bundle.begin(), bundle.begin() + static_cast<std::ptrdiff_t>(n));
+      EXPECT_EQ(check_copy(cut),
+                n < kPoclHeader ? pocl_bundle::Verdict::Other : pocl_bundle::Verdict::Broken)
+          << "cut to " << n << " of " << bundle.size() << " bytes";
+    }
+    Bytes no_kernel = bundle;
+    std::fill(no_kernel.begin() + 20, no_kernel.begin() + 24, 0);
+    EXPECT_EQ(check_copy(no_kernel), pocl_bundle::Verdict::Broken);
+    Bytes other_version = bundle;
+    other_version[16] = 10;
+    EXPECT_EQ(check_copy(other_version), pocl_bundle::Verdict::Other);
+  }
+  EXPECT_EQ(check_copy(Bytes{'n', 'o', 't', ' ', 'p', 'o', 'c', 'l'}), pocl_bundle::Verdict::Other);
+  EXPECT_EQ(check_copy(Bytes{}), pocl_bundle::Verdict::Other);
+}
 
 TEST(DiskCache, RacingStoresNeverShowAReaderAPartialEntry) {
   test::TempDir tmp;

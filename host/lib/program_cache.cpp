@@ -13,6 +13,7 @@
 #include "clshade/errors.hpp"
 #include "clshade_kernels.hpp"
 #include "disk_cache.hpp"
+#include "pocl_bundle.hpp"
 
 namespace clshade {
 
@@ -92,6 +93,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 std::optional<cl::Program> program_from_binary(Context::Impl& ctx, const std::string& options,
                                                const std::vector<unsigned char>& binary,
                                                std::string* why) {
+  // PoCL aborts on some damaged bundles instead of refusing them (pocl_bundle.hpp).
+  if (pocl_bundle::check(binary.data(), binary.size(), why) == pocl_bundle::Verdict::Broken)
+    return std::nullopt;
   try {
     std::vector<cl_int> status;
     cl::Program program(ctx.context, std::vector<cl::Device>{ctx.device},
@@ -141,6 +145,15 @@ bool store_binary(Context::Impl& ctx, cl::Program& program, const std::string& d
   std::string error = entry.error();
   std::vector<unsigned char> binary;
   if (entry.ok() && read_binary(ctx, program, binary, error)) {
+    std::string why;
+    if (pocl_bundle::check(binary.data(), binary.size(), &why) == pocl_bundle::Verdict::Broken) {
+      // A one-off (pocl_bundle.hpp): the program works in this process, and the next one that
+      // needs it builds and stores it again.
+      disk_cache::count(disk_cache::Event::StoreFailure);
+      disk_cache::warn_once("program cache: not stored, " + why +
+                            " (was PoCL's cache directory cleared during the build?)");
+      return false;
+    }
     if (entry.commit(binary)) {
       disk_cache::count(disk_cache::Event::Store, seconds_since(t0));
       return true;
