@@ -125,6 +125,9 @@ def test_unknown_keywords_are_type_errors(ctx, scene, good):
     ({"cull_threshold": float("nan")}, "cull_threshold"),
     ({"cull_threshold": 0.1, "cull_tile_size": 100}, "cull tile size 100 is not a power of two"),
     ({"vector_width": 3}, "vector_width: 3 is not"),
+    ({"vector_width": 64}, r"vector_width: 64 is outside \[0, 32\]"),
+    ({"vector_width": 32, "cull_threshold": 0.1, "cull_tile_size": 16},
+     "wider than the cull tile of 16"),
     ({"memory_budget_bytes": -1}, r"memory_budget_bytes: -1 is outside"),
     ({"precision": "reference", "half_storage": True}, "alf"),
 ])

@@ -272,6 +272,25 @@ def test_memory_budget_chunks_give_the_same_bits(ctx):
     np.testing.assert_array_equal(whole, chunked)
 
 
+@pytest.mark.parametrize("precision", ["precise", "fast"])
+def test_every_vector_width_is_within_the_bound_and_32_gives_the_bits_of_16(ctx, precision):
+    # Each width is held to the mode's bound of docs/NUMERICS.md (widths take different hardware
+    # estimates, so their bits may differ); 32 samples per work-item are two blocks of 16 that
+    # share the light loop with the same per-lane arithmetic, so they give the bits of 16.
+    scene_dict = random_scene(93)
+    outs = {}
+    for w in (2, 4, 8, 16, 32):
+        out, ref, keep, rp, m = shade_and_reference(ctx, scene_dict, 19, precision, False,
+                                                    shape="vector", vector_width=w,
+                                                    specialise="always")
+        assert ctx.last_stats["vector_width"] == w
+        tol = bound(precision, ref["rgb"], scene_dict, rp, m)
+        assert_within(out["rgb"][keep], ref["rgb"][keep], tol[keep], f"{precision} width {w}")
+        outs[w] = out
+    for key in outs[16]:
+        np.testing.assert_array_equal(outs[32][key], outs[16][key], err_msg=key)
+
+
 def test_prepare_builds_the_program_shade_then_uses(ctx):
     scene = clshade.Scene.from_dict(random_scene(92))
     info = ctx.prepare(scene, "fast", specialise="always")
