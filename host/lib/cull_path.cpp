@@ -7,6 +7,7 @@
 #include "clshade/errors.hpp"
 #include "half_convert.hpp"
 #include "parallel.hpp"
+#include "validate.hpp"
 
 namespace clshade {
 
@@ -117,7 +118,7 @@ PlainResult shade_culled(const CulledCall& call, const Samples& samples_in,
   const std::size_t n = samples.size();
   if (n > std::numeric_limits<std::uint32_t>::max())
     throw InputError("light culling takes at most 2^32 - 1 samples per call");
-  const unsigned tile_size = options.cull_tile_size ? options.cull_tile_size : 256u;
+  const unsigned tile_size = cull_tile_size(options);
   const double lo[3] = {scan.lo[0], scan.lo[1], scan.lo[2]};
   const double hi[3] = {scan.hi[0], scan.hi[1], scan.hi[2]};
   const std::vector<std::uint32_t> order =

@@ -36,7 +36,7 @@ LightLists build_light_lists(const Scene& scene, const Samples& given,
     samples.mask_count = n;
   }
   LightLists out;
-  out.tile_size = options.cull_tile_size ? options.cull_tile_size : 256u;
+  out.tile_size = cull_tile_size(options);
   if (!scan.any) return out;
 
   auto t0 = std::chrono::steady_clock::now();

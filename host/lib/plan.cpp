@@ -7,6 +7,7 @@
 #include "clshade/errors.hpp"
 #include "layout.h"
 #include "power_fit.hpp"
+#include "validate.hpp"
 
 namespace clshade {
 
@@ -30,11 +31,6 @@ constexpr const char* kPowNames[] = {"CLSHADE_POW_ANY", "CLSHADE_POW_INTEGER",
 
 // OpenCL C's widest vector type.
 constexpr unsigned kMaxVectorLanes = 16;
-
-// ShadeOptions::cull_tile_size, or its default.
-unsigned cull_tile(const ShadeOptions& options) {
-  return options.cull_tile_size ? options.cull_tile_size : 256u;
-}
 
 unsigned valid_width(unsigned w) {
   for (unsigned c : {32u, 16u, 8u, 4u, 2u})
@@ -155,7 +151,7 @@ KernelConfig kernel_config(const DeviceInfo& dev, const ShadeOptions& options, c
     if (c.precision == Precision::Reference)
       c.lanes = std::max(2u, std::min(c.lanes, kMaxVectorLanes) / 2);
     // A work-item's samples share one tile's light lists.
-    if (options.cull_threshold >= 0) c.lanes = std::min(c.lanes, cull_tile(options));
+    if (options.cull_threshold >= 0) c.lanes = std::min(c.lanes, cull_tile_size(options));
   }
   if (options.specialise == Specialise::Never) return c;
   // No lights, no light loop to specialise: the generic kernel then skips the samples' geometry
@@ -185,9 +181,9 @@ Plan make_plan(const DeviceInfo& dev, const ShadeOptions& options, const Scene& 
     throw InputError("vector width " + std::to_string(options.vector_width) +
                      " is not one of 2, 4, 8, 16, 32");
   }
-  if (options.cull_threshold >= 0 && options.vector_width > cull_tile(options)) {
+  if (options.cull_threshold >= 0 && options.vector_width > cull_tile_size(options)) {
     throw InputError("vector width " + std::to_string(options.vector_width) +
-                     " is wider than the cull tile of " + std::to_string(cull_tile(options)) +
+                     " is wider than the cull tile of " + std::to_string(cull_tile_size(options)) +
                      " samples; a work-item's samples share one tile: give a width of at most "
                      "the tile size, or 0");
   }

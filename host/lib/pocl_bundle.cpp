@@ -73,10 +73,9 @@ Verdict check(const unsigned char* data, std::size_t size, std::string* why) {
     r.at = files.end;
   }
   for (std::uint64_t k = 0; k < kernels; ++k) {
-    std::uint64_t record = 0;
-    if (r.end - r.at < 8) return broken(why, "ends before its kernel records");
-    record = read_le(data + r.at, 8);
-    if (record < 8 || !r.skip(record)) return broken(why, "has a kernel record out of bounds");
+    std::uint64_t record = 0;  // the record's size, these 8 bytes included
+    if (!r.take(8, record)) return broken(why, "ends before its kernel records");
+    if (record < 8 || !r.skip(record - 8)) return broken(why, "has a kernel record out of bounds");
   }
   if (r.at != size) return broken(why, "has bytes after its last kernel record");
   return Verdict::Whole;

@@ -248,6 +248,10 @@ void check_outputs(const Outputs& out, std::size_t n) {
   check_length(out.rgb_double, "rgb_double", 3, n, "doubles");
 }
 
+unsigned cull_tile_size(const ShadeOptions& options) {
+  return options.cull_tile_size ? options.cull_tile_size : 256u;
+}
+
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t n) {
   check_enum(options.precision, Precision::Fast, "precision");
   check_enum(options.shape, KernelShape::Scalar, "shape");
@@ -271,7 +275,7 @@ void check_options(const ShadeOptions& options, const Outputs& out, std::size_t 
     throw InputError("cull threshold " + std::to_string(t) +
                      " is not a finite number (a negative one turns culling off)");
   if (t < 0) return;
-  const unsigned size = options.cull_tile_size ? options.cull_tile_size : 256u;
+  const unsigned size = cull_tile_size(options);
   if (size < 16 || size > 4096 || (size & (size - 1)) != 0)
     throw InputError("cull tile size " + std::to_string(size) +
                      " is not a power of two in [16, 4096]");

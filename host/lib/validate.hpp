@@ -32,6 +32,9 @@ void check_vec3_input(const Vec3Input& v, const char* name);
 // Output arrays that are missing or too short for `samples` samples.
 void check_outputs(const Outputs& out, std::size_t samples);
 
+// ShadeOptions::cull_tile_size, or the 256 that 0 stands for.
+unsigned cull_tile_size(const ShadeOptions& options);
+
 // Options that are wrong whatever the samples (culling, output types, enumerators out of range,
 // a non-finite origin).
 void check_options(const ShadeOptions& options, const Outputs& out, std::size_t samples);
