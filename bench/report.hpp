@@ -118,6 +118,13 @@ struct Result {
     std::size_t idle_frames = 0;
     std::optional<double> idle_frame_seconds, idle_slowest_ratio;
     std::optional<double> median_frame_vs_idle, slowest_frame_vs_idle;
+    // break_even_frames with the idle generic frame as the yardstick of both sides: the cost is
+    // every generic frame's excess over it while the build ran (what the build took from the
+    // frames) and the swap frame's extra, the saving is the idle generic frame less a
+    // specialised one. break_even_frames measures both against the frames beside the build,
+    // which the build itself slows, so it counts neither that slowdown as a cost nor leaves it
+    // out of the saving.
+    std::optional<double> break_even_frames_vs_idle;
     std::string builder;  // CLSHADE_BUILDER: "process", "thread" or "wait"
   };
   std::optional<Tiering> tiering;

@@ -142,6 +142,7 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
   j["tiering_median_frame_vs_idle"] = t ? opt(t->median_frame_vs_idle) : Json(nullptr);
   j["tiering_slowest_frame_vs_idle"] = t ? opt(t->slowest_frame_vs_idle) : Json(nullptr);
   j["break_even_frames_tiered"] = t ? frames(t->break_even_frames) : Json(nullptr);
+  j["break_even_frames_tiered_vs_idle"] = t ? frames(t->break_even_frames_vs_idle) : Json(nullptr);
   j["tiering_builder"] = t ? Json(t->builder) : Json(nullptr);
   return j;
 }

@@ -353,7 +353,10 @@ Json study_header(const Study& s, const DeviceInfo& dev, const std::string& cmdl
   h["break_even_formula"] =
       "(build_seconds_cold + first_dispatch_seconds_cold) / (generic - specialised median "
       "kernel seconds); _warm_disk: the same with the disk load; \"never\" when the "
-      "specialised kernel is not faster";
+      "specialised kernel is not faster; _tiered: (swap frame - specialised frame + the "
+      "generic frames' excess over their median while the build ran) / (that median - "
+      "specialised frame); _tiered_vs_idle: the same with the median of the generic frames "
+      "shaded after the swap, no build running, in place of that median";
   h["cache_dir"] = "clshade " + caches.clshade_dir() + ", PoCL " + caches.pocl_dir();
   h["flop_formula"] = flop_formula_text();
   h["byte_formula"] = byte_formula_text();

@@ -231,6 +231,12 @@ std::optional<Result::Tiering> measure_tiering(const std::string& device, const 
   const double saving = generic_frame - t.specialised_frame_seconds;
   const double cost = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds) + slowdown;
   t.break_even_frames = saving > 0 ? cost / saving : std::numeric_limits<double>::infinity();
+  double taken = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds);
+  for (std::size_t i = 1; i < generic.size(); ++i)
+    taken += std::max(0.0, generic[i] - quiet.median);
+  const double saving_vs_idle = quiet.median - t.specialised_frame_seconds;
+  t.break_even_frames_vs_idle =
+      saving_vs_idle > 0 ? taken / saving_vs_idle : std::numeric_limits<double>::infinity();
   return t;
 }
 

@@ -134,9 +134,10 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
   if (!any_tiering) return;
   os << "\nwhen ready (generic kernel until the specialised one is built in the background):\n";
   const std::vector<std::string> th = {
-      "scene",    "mode",      "first call ms", "to spec. s", "generic frames", "generic ms",
-      "spec. ms", "slowest x", "vs idle",       "vs after",   "swap ms",        "break-even"};
-  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 15, 8, 10};
+      "scene",      "mode",       "first call ms", "to spec. s", "generic frames",
+      "generic ms", "spec. ms",   "slowest x",     "vs idle",    "vs after",
+      "swap ms",    "break-even", "b-e idle"};
+  const std::vector<std::size_t> tw = {20, 8, 13, 10, 14, 10, 9, 9, 11, 15, 8, 10, 9};
   print_columns(os, th, tw, 2);
   os << "\n";
   for (const Result& r : results) {
@@ -159,7 +160,8 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
                   " (" + fmt("%.2f", *t.idle_slowest_ratio) + ")"
             : "-",
         fmt("%.1f", t.swap_frame_seconds * 1e3),
-        frames(t.break_even_frames)};
+        frames(t.break_even_frames),
+        frames(t.break_even_frames_vs_idle)};
     print_columns(os, c, tw, 2);
     os << "\n";
   }
@@ -170,7 +172,9 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
         "  same over the median of 30 generic frames shaded right after the specialised\n"
         "  ones, no build running (in brackets: their own slowest over their median);\n"
         "  break-even: frames until the saving pays for the swap frame's extra time and the\n"
-        "  generic frames' slowdown\n";
+        "  generic frames' slowdown, both against the median frame beside the build; b-e\n"
+        "  idle: the same against the idle generic frame (vs after), which counts what the\n"
+        "  build took from every frame\n";
 }
 
 }  // namespace
