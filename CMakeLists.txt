@@ -82,6 +82,7 @@ add_library(clshade
   host/lib/background.cpp
   host/lib/helper_process.cpp
   host/lib/builder_setting.cpp
+  host/lib/build_priority.cpp
   host/lib/enums.cpp
   host/lib/reference.cpp
   host/lib/embedded.cpp

@@ -22,6 +22,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdio>
@@ -32,10 +33,12 @@
 #include <iostream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "build_priority.hpp"
 #include "clshade/context.hpp"
 #include "clshade/errors.hpp"
 #include "context_impl.hpp"
@@ -134,8 +137,14 @@ bool parse_job(const std::string& line, Job& j) {
 
 class Server {
  public:
-  Server(std::string device, std::string device_name, int fd)
-      : device_(std::move(device)), device_name_(std::move(device_name)), fd_(fd) {}
+  // grace_ms >= 0: each build after the driver's start-up runs at nice 19 for that long, then at
+  // raised_nice (build_priority.hpp); the session's own, which this helper has to itself.
+  Server(std::string device, std::string device_name, int fd, int raised_nice, int grace_ms)
+      : device_(std::move(device)),
+        device_name_(std::move(device_name)),
+        fd_(fd),
+        raised_nice_(raised_nice),
+        grace_ms_(grace_ms) {}
 
   void run(const Job& j) {
     using namespace clshade;
@@ -146,6 +155,11 @@ class Server {
                                "\nlocal-size=" + j.local_size + "\noptions=" + j.options +
                                "\nprecision=" + j.precision + "\n";
       const BuildLock lock(what);
+      // Not for a first build that carries the driver's start-up (about a second on PoCL): at
+      // the lowest priority it would keep the specialised kernel waiting past its time.
+      std::optional<BuildPriority> priority;
+      if (grace_ms_ >= 0 && compiled_)
+        priority.emplace(raised_nice_, std::chrono::milliseconds(grace_ms_));
       Context::Impl& ctx = context();
       Plan plan;
       plan.config.precision = static_cast<Precision>(std::stoi(j.precision));
@@ -267,6 +281,7 @@ class Server {
 
   std::string device_, device_name_;
   int fd_;
+  int raised_nice_, grace_ms_;
   bool compiled_ = false;  // the driver has compiled for this process: its start-up is paid
   std::unique_ptr<clshade::Context> context_;
 };
@@ -351,20 +366,28 @@ int main(int argc, char** argv) {
   // the session's weight. Measured with clshade-bench --specialisation on a 2-core AMD EPYC:
   // at 0 (the default) frames beside the build took 1.42 to 2.83x the generic frames shaded
   // after it (medians of seven runs' families), and the specialised kernel was in use after
-  // 0.78 to 1.75 s; at 19, 0.84 to 1.70x and 3.2 to 8.8 s (docs/PERFORMANCE.md). Within the
-  // session, nice(10) below.
+  // 0.78 to 1.75 s; at 19, 0.84 to 1.70x and 3.2 to 8.8 s (docs/PERFORMANCE.md). With
+  // --raise-after-ms each build starts at 19 and takes the session's nice only after that long
+  // (build_priority.hpp). Within the session, nice(10) below.
+  int session_nice = 0, grace_ms = -1;
   if (detach && a.count("session-nice")) {  // a session of its own: see --detach above
     const int n = std::atoi(a["session-nice"].c_str());
-    if (n > 0 && n <= 19) {
-      // Only where the kernel has autogroups; a failed write leaves the default.
-      if (FILE* f = std::fopen("/proc/self/autogroup", "w")) {
-        std::fprintf(f, "%d", n);
-        std::fclose(f);
+    if (n >= 0 && n <= 19) {
+      session_nice = n;
+      // Only where the kernel has autogroups; a failed change leaves the default.
+      // Linux allows one change per 100 ms on the whole machine: another helper's may be recent.
+      clshade::NiceChange c = clshade::NiceChange::Done;
+      for (int i = 0; n > 0 && i < 20; ++i) {
+        c = clshade::set_session_nice(n);
+        if (c != clshade::NiceChange::Busy) break;
+        ::usleep(10000);
       }
+      if (c != clshade::NiceChange::Unsupported && a.count("raise-after-ms"))
+        grace_ms = std::max(0, std::atoi(a["raise-after-ms"].c_str()));
     }
   }
   if (::nice(10) == -1) {
   }
-  Server server(a["device"], a["device-name"], 3);
+  Server server(a["device"], a["device-name"], 3, session_nice, grace_ms);
   return serve(server, 3, idle_ms);
 }

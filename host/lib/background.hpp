@@ -53,6 +53,15 @@ struct BuilderSetting {
 // frames after it (medians per family), the specialised kernel in use after 1.02 to 1.28 s; at 5,
 // 0.96 to 1.66x and 1.24 to 1.65 s.
 constexpr int kStartedAheadSessionNice = 5;
+// How long each of the helper's builds runs at nice 19 before its session takes that nice value
+// (host/lib/build_priority.hpp), where the driver's start-up is behind the helper. A build that
+// fits in the frames' idle time then costs them next to nothing, and one that does not is
+// raised in time for the specialised kernel to be in use within about 2 s. Measured with
+// clshade-bench --specialisation on a 2-core AMD EPYC (Zen 3), helper started ahead, three
+// alternating rounds (docs/PERFORMANCE.md): without the ramp, frames beside the build at
+// medians 1.33 to 1.95x an idle frame (11 of 15 over 1.5x), in use after 0.52 to 0.79 s; after
+// 800 ms, 0.74 to 1.56x (1 of 15) and 0.64 to 1.39 s.
+constexpr int kBuildRaiseAfterMs = 800;
 // From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call (builder_setting.cpp).
 BuilderSetting builder_setting();
 // Whether `path` names a file this process may execute.

@@ -99,6 +99,8 @@ std::shared_ptr<HelperProcess> spawn_helper(const std::string& helper, const Dev
       std::to_string(::getpid()),
       "--session-nice",
       std::to_string(session_nice),
+      "--raise-after-ms",
+      std::to_string(kBuildRaiseAfterMs),
       "--detach"};
   std::vector<char*> argv;
   for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
