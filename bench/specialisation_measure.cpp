@@ -229,9 +229,10 @@ std::optional<Result::Tiering> measure_tiering(const std::string& device, const 
   }
   const double generic_frame = t.generic_frame_seconds.value_or(t.first_result_seconds);
   const double saving = generic_frame - t.specialised_frame_seconds;
-  const double cost = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds) + slowdown;
+  const double swap_extra = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds);
+  const double cost = swap_extra + slowdown;
   t.break_even_frames = saving > 0 ? cost / saving : std::numeric_limits<double>::infinity();
-  double taken = std::max(0.0, t.swap_frame_seconds - t.specialised_frame_seconds);
+  double taken = swap_extra;
   for (std::size_t i = 1; i < generic.size(); ++i)
     taken += std::max(0.0, generic[i] - quiet.median);
   const double saving_vs_idle = quiet.median - t.specialised_frame_seconds;

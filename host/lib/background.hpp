@@ -57,10 +57,10 @@ constexpr int kStartedAheadSessionNice = 5;
 // (host/lib/build_priority.hpp), where the driver's start-up is behind the helper. A build that
 // fits in the frames' idle time then costs them next to nothing, and one that does not is
 // raised in time for the specialised kernel to be in use within about 2 s. Measured with
-// clshade-bench --specialisation on a 2-core AMD EPYC (Zen 3), helper started ahead, three
+// clshade-bench --specialisation on a 2-core AMD EPYC (Zen 3), helper started ahead, four
 // alternating rounds (docs/PERFORMANCE.md): without the ramp, frames beside the build at
-// medians 1.33 to 1.95x an idle frame (11 of 15 over 1.5x), in use after 0.52 to 0.79 s; after
-// 800 ms, 0.74 to 1.56x (1 of 15) and 0.64 to 1.39 s.
+// medians 1.06 to 1.92x an idle frame (11 of 20 over 1.5x), in use after 0.52 to 0.84 s; with
+// it, 1.00 to 1.88x (2 of 20) and 0.57 to 1.30 s.
 constexpr int kBuildRaiseAfterMs = 800;
 // From CLSHADE_BUILDER and CLSHADE_BUILDER_NICE, read at each call (builder_setting.cpp).
 BuilderSetting builder_setting();
