@@ -166,6 +166,15 @@ TEST(CliBadInput, InvalidSceneValueNamesTheJsonPath) {
                    ".cutoff: 120");
 }
 
+// A scene path that never ends (a device, an endless pipe) is bad input, not a read until the
+// machine runs out of memory.
+TEST(CliBadInput, EndlessSceneFileIsRejectedAtTheSizeLimit) {
+  ShadeInputs in;
+  std::string out = in.dir.file("o.exr");
+  expect_bad_input("shade --scene /dev/zero --gbuffer " + in.gbuffer + " --out " + out, out,
+                   "/dev/zero: larger than 256 MiB");
+}
+
 TEST(CliBadInput, GBufferMissingChannelsListsTheChannelsItHas) {
   ShadeInputs in;
   std::string rgb_only = in.dir.file("rgb.exr");

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 #include "clshade/errors.hpp"
@@ -132,6 +134,36 @@ TEST(SceneJsonHostileSize, FiftyMegabyteNameLoads) {
                            R"(", "diffuse": [1, 1, 1], "shininess": 1}], "lights": []})";
   const Scene scene = Scene::from_json_string(text);
   EXPECT_EQ(scene.materials()[0].name.size(), name.size());
+}
+
+// Files are read up to 256 MiB (a scene at the light limit is a few tens of MiB). A regular
+// file over it is rejected from its size; a device that never ends, once the limit is read.
+std::string file_error(const std::string& path) {
+  try {
+    Scene::from_json_file(path);
+  } catch (const InputError& e) {
+    return e.what();
+  } catch (const std::exception& e) {
+    return std::string("<threw a non-InputError: ") + e.what() + ">";
+  }
+  return "<did not throw>";
+}
+
+TEST(SceneJsonHostileSize, FileOverTheLimitIsRejectedWithItsPath) {
+  const std::string path = ::testing::TempDir() + "clshade_hostile_over_limit.json";
+  {
+    std::ofstream f(path, std::ios::binary);
+    f << "{";
+  }
+  // Sparse: one byte more than the limit costs no disk.
+  std::filesystem::resize_file(path, (std::uintmax_t{256} << 20) + 1);
+  const std::string message = file_error(path);
+  std::filesystem::remove(path);
+  EXPECT_EQ(message, path + ": larger than 256 MiB, the limit for a scene file");
+}
+
+TEST(SceneJsonHostileSize, EndlessDeviceIsRejectedAtTheLimit) {
+  EXPECT_EQ(file_error("/dev/zero"), "/dev/zero: larger than 256 MiB, the limit for a scene file");
 }
 
 TEST(SceneJsonHostileSize, HugeStringWhereAVectorIsExpectedGivesAShortMessage) {

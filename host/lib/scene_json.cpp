@@ -1,7 +1,10 @@
+#include <sys/stat.h>
+
 #include <cerrno>
 #include <cfloat>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <memory>
@@ -15,6 +18,7 @@
 #include "clshade/errors.hpp"
 #include "clshade/scene.hpp"
 #include "json_text.hpp"
+#include "scene_limits.hpp"
 
 namespace clshade {
 
@@ -224,13 +228,27 @@ struct FileCloser {
 
 std::string os_reason(int err) { return std::error_code(err, std::generic_category()).message(); }
 
+[[noreturn]] void throw_too_large(const std::string& path) {
+  throw InputError(path + ": larger than " + std::to_string(kMaxSceneFileBytes >> 20) +
+                   " MiB, the limit for a scene file");
+}
+
+// The whole file, up to kMaxSceneFileBytes. A regular file's size is checked before reading;
+// anything else (a pipe, a device) is read until its end, or until it passes the limit.
 std::string read_file(const std::string& path) {
   std::unique_ptr<std::FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
   if (!file) throw InputError(path + ": cannot open: " + os_reason(errno));
+  struct stat st {};
+  if (::fstat(::fileno(file.get()), &st) == 0 && S_ISREG(st.st_mode) &&
+      static_cast<std::uintmax_t>(st.st_size) > kMaxSceneFileBytes)
+    throw_too_large(path);
   std::string text;
   char buf[1 << 16];
   std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, file.get())) > 0) text.append(buf, n);
+  while ((n = std::fread(buf, 1, sizeof buf, file.get())) > 0) {
+    if (n > kMaxSceneFileBytes - text.size()) throw_too_large(path);
+    text.append(buf, n);
+  }
   if (std::ferror(file.get())) throw InputError(path + ": cannot read: " + os_reason(errno));
   return text;
 }

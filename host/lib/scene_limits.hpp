@@ -10,4 +10,9 @@ namespace clshade {
 // bound also keeps a hostile file from making the loader build millions of lights.
 inline constexpr std::size_t kMaxLights = 65536;
 
+// Scene::from_json_file reads at most this many bytes: a scene at the light limit, written out
+// with long names, is a few tens of MiB, while a path such as /dev/zero or a pipe that never ends
+// would otherwise be read until memory runs out.
+inline constexpr std::size_t kMaxSceneFileBytes = std::size_t{256} << 20;
+
 }  // namespace clshade
