@@ -225,6 +225,50 @@ TEST(CliUsage, BadUsageExitsWithTwo) {
   expect_bad_input("render --precision exact", "", "unknown precision 'exact'");
 }
 
+// A command line that cannot mean what it says is refused before any work, and the input it
+// names is left as it was.
+TEST(CliUsage, RepeatedOptionsAreRefused) {
+  test::TempDir dir;
+  const std::string a = dir.file("a.png"), b = dir.file("b.png");
+  expect_bad_input("render --width 8 --height 8 --out " + a + " --out " + b, a,
+                   "--out is given twice");
+  EXPECT_FALSE(fs::exists(b));
+  expect_bad_input("render --width 8 --height 8 --aovs --aovs --out " + dir.file("a.exr"),
+                   dir.file("a.exr"), "--aovs is given twice");
+}
+
+TEST(CliUsage, AovsWithAPngOutputAreRefused) {
+  ShadeInputs in;
+  const std::string out = in.dir.file("o.png");
+  expect_bad_input(
+      "shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " + out + " --aovs", out,
+      "--aovs needs an EXR output");
+  expect_bad_input("render --width 8 --height 8 --aovs --out " + out, out,
+                   "--aovs needs an EXR output");
+}
+
+TEST(CliUsage, AnOutputOverAnInputOrAnotherOutputIsRefused) {
+  ShadeInputs in;
+  const auto before = fs::file_size(in.gbuffer);
+  expect_bad_input(
+      "shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " + in.gbuffer, "",
+      "--gbuffer and --out name the same file");
+  // The same file by another name: through a link, and through "..".
+  const std::string link = in.dir.file("link.exr");
+  fs::create_symlink(in.gbuffer, link);
+  expect_bad_input("shade --scene " + in.scene + " --gbuffer " + link + " --out " + in.gbuffer, "",
+                   "--gbuffer and --out name the same file");
+  fs::create_directory(in.dir.file("sub"));
+  expect_bad_input("shade --scene " + in.scene + " --gbuffer " + in.gbuffer + " --out " +
+                       in.dir.file("sub/../g.exr"),
+                   "", "--gbuffer and --out name the same file");
+  EXPECT_EQ(fs::file_size(in.gbuffer), before);
+  EXPECT_NO_THROW(load_gbuffer_exr(in.gbuffer));
+  const std::string png = in.dir.file("r.png");
+  expect_bad_input("render --width 8 --height 8 --out " + png + " --light-heatmap " + png, png,
+                   "--out and --light-heatmap name the same file");
+}
+
 TEST(CliUsage, HelpOnEverySubcommand) {
   for (std::string cmd : {"render", "shade", "devices"}) {
     CliRun r = test::run_cli(cmd + " --help");

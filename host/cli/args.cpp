@@ -1,8 +1,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <iomanip>
 #include <limits>
+#include <system_error>
+#include <utility>
 
 #include "cli.hpp"
 #include "clshade/errors.hpp"
@@ -28,6 +31,9 @@ Args::Args(const std::vector<std::string>& argv, const std::vector<std::string>&
       value = name.substr(eq + 1);
       name = name.substr(0, eq);
     }
+    // A repeated option is a mistake in the command line, not a choice between its values.
+    if (values_.count(name) != 0 && (known(flags, name) || known(valued, name)))
+      throw UsageError("--" + name + " is given twice");
     if (known(flags, name)) {
       if (inline_value) throw UsageError("--" + name + " takes no value");
       values_[name] = "1";
@@ -123,6 +129,28 @@ void check_png_extension(const std::string& flag, const std::string& path) {
   if (ext != ".png") {
     throw InputError("--" + flag + " " + path + ": unsupported output format '" + ext +
                      "' (use .png)");
+  }
+}
+
+void check_aovs_output(const Args& args, const std::string& out_path) {
+  if (args.has("aovs") && lower_extension(out_path) != ".exr")
+    throw UsageError("--aovs needs an EXR output (--out F.exr): " + out_path +
+                     " would hold only the beauty");
+}
+
+void check_distinct_files(const std::vector<std::pair<std::string, std::string>>& paths) {
+  namespace fs = std::filesystem;
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    for (std::size_t j = i + 1; j < paths.size(); ++j) {
+      std::error_code e1, e2, e3;
+      const fs::path a = fs::weakly_canonical(paths[i].second, e1);
+      const fs::path b = fs::weakly_canonical(paths[j].second, e2);
+      const bool same =
+          (!e1 && !e2 && a == b) || fs::equivalent(paths[i].second, paths[j].second, e3);
+      if (same)
+        throw UsageError("--" + paths[i].first + " and --" + paths[j].first +
+                         " name the same file (" + paths[j].second + "); give each its own path");
+    }
   }
 }
 

@@ -34,6 +34,8 @@ const char* kHelp =
     "                   JSON scene file whose materials cover the demo's material indices\n"
     "  --precision P    reference, precise (default) or fast\n"
     "  --shape S        kernel shape: auto (default), vector or scalar\n"
+    "  --aovs           EXR only: also write ambient.R/G/B, diffuse.R/G/B, specular.R/G/B\n"
+    "                   and `lights`\n"
     "  --nonfinite P    samples with NaN or infinite positions or normals: reject (default,\n"
     "                   exit 2 naming the count and the first) or zero (shaded black, counted)\n"
     "  --cull-threshold T\n"
@@ -123,6 +125,11 @@ int run_render(const std::vector<std::string>& argv) {
   check_image_extension(out_path);
   const std::string heatmap_path = args.get("light-heatmap");
   if (args.has("light-heatmap")) check_png_extension("light-heatmap", heatmap_path);
+  check_aovs_output(args, out_path);
+  std::vector<std::pair<std::string, std::string>> files{{"out", out_path}};
+  if (args.has("light-heatmap")) files.push_back({"light-heatmap", heatmap_path});
+  if (args.has("scene")) files.push_back({"scene", args.get("scene")});
+  check_distinct_files(files);
 
   const std::string scene_arg = args.get("scene", "default");
   const bool is_file = scene_arg.find('/') != std::string::npos ||

@@ -45,6 +45,8 @@ int run_shade(const std::vector<std::string>& argv) {
   const std::string out_path = args.require("out");
   ShadeOptions options = shade_options(args);
   check_image_extension(out_path);
+  check_aovs_output(args, out_path);
+  check_distinct_files({{"scene", scene_path}, {"gbuffer", gbuffer_path}, {"out", out_path}});
 
   // Everything that can be wrong with the input is found before the device does any work.
   Scene scene = Scene::from_json_file(scene_path);
