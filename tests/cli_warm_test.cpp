@@ -198,6 +198,7 @@ TEST(CliWarm, BadUsageAndBadInputExitWith2) {
   const Case cases[] = {
       {"warm", "--scene is required"},
       {"warm --scene " + s.scene + " --precision medium", "medium"},
+      {"warm --scene " + s.scene + " --precision medium", "(or 'all' for --precision)"},
       {"warm --scene " + s.scene + " --shape round", "round"},
       {"warm --scene " + s.scene + " --precision reference --half", "--half"},
       {"warm --scene " + s.scene + " --out x.png", "unknown option '--out'"},
@@ -208,6 +209,9 @@ TEST(CliWarm, BadUsageAndBadInputExitWith2) {
     EXPECT_EQ(r.code, 2) << c.args << "\n" << r.output;
     EXPECT_TRUE(contains(r.output, c.message)) << c.args << "\n" << r.output;
   }
+  // Each message offers what its own option takes.
+  EXPECT_FALSE(contains(test::run_cli("warm --scene " + s.scene + " --shape round", s.env).output,
+                        "--precision"));
   EXPECT_TRUE(files_in(s.cache).empty());
 }
 

@@ -56,9 +56,13 @@ int run_warm(const std::vector<std::string>& argv) {
   ShadeOptions base;
   try {
     if (!all) base.precision = parse_precision(precision);
-    if (args.has("shape")) base.shape = parse_kernel_shape(args.get("shape"));
   } catch (const InputError& e) {
     throw UsageError(std::string(e.what()) + " (or 'all' for --precision)");
+  }
+  try {
+    if (args.has("shape")) base.shape = parse_kernel_shape(args.get("shape"));
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
   }
   base.half_storage = args.has("half");
   if (base.half_storage && !all && base.precision == Precision::Reference) {
