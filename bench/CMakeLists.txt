@@ -4,7 +4,7 @@ find_package(OpenMP REQUIRED COMPONENTS CXX)
 
 # The bench's own kernels, embedded like the library's (array clshade::embedded::bench_kernels).
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_kernels.hpp peers/naive.cl roofline.cl
-  tile_lists.cl)
+  tile_lists.cl driver_floor.cl)
 # The Dr.Jit peer's and the Python API row's scripts, which the bench writes out for the Python it
 # runs.
 clshade_embed(${CMAKE_CURRENT_BINARY_DIR}/generated/bench_scripts.hpp peers/drjit_peer.py
@@ -29,6 +29,7 @@ add_executable(clshade-bench
   specialisation_families.cpp
   specialisation_measure.cpp
   specialisation_report.cpp
+  driver_floor.cpp
   temporary_caches.cpp
   culling.cpp
   culling_report.cpp

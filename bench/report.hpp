@@ -91,6 +91,9 @@ struct Result {
   // kernel has paid for the cold build or the disk load, first dispatch included; +infinity
   // ("never" in the JSON) when the specialised kernel is not faster.
   std::optional<double> break_even_frames, break_even_frames_warm_disk;
+  // The same saving against the driver's own cost for a one-line program (DriverFloor): the
+  // break-even that no specialised program, however small, can beat on this driver.
+  std::optional<double> break_even_frames_floor;
   std::optional<double> speedup_vs_generic;
   // Specialise::WhenReady on a fresh Context with the generic programs cached and the scene's
   // specialised program new: the first call's wall time (a 1024-sample probe), the time from it

@@ -123,6 +123,7 @@ Json flat_row(const Result& r, const KeyGroups& keys) {
   };
   j["break_even_frames"] = frames(r.break_even_frames);
   j["break_even_frames_warm_disk"] = frames(r.break_even_frames_warm_disk);
+  j["break_even_frames_floor"] = frames(r.break_even_frames_floor);
   j["speedup_vs_generic"] = opt(r.speedup_vs_generic);
   const Result::Tiering* t = r.tiering ? &*r.tiering : nullptr;
   j["tiering_first_result_seconds"] = t ? Json(t->first_result_seconds) : Json(nullptr);

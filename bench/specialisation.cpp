@@ -17,6 +17,7 @@
 #include "bench_scene.hpp"
 #include "clshade/clshade.hpp"
 #include "cost_model.hpp"
+#include "driver_floor.hpp"
 #include "machine.hpp"
 #include "measure.hpp"
 #include "report.hpp"
@@ -30,6 +31,9 @@ namespace clshade::bench {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// One-line programs the driver floor is the median of: a build takes about 0.15 to 0.3 s.
+constexpr int kFloorPrograms = 5;
 
 struct Row {
   Result r;
@@ -297,7 +301,7 @@ void run_rounds(Study& s, std::vector<Row>& rows, std::vector<Ceiling>& ceilings
 
 // The rows' rates, and each specialised row's speed-up and break-even against its generic row.
 void derive_figures(std::vector<Row>& rows, const std::vector<FamilyScene>& scenes, std::size_t n,
-                    const Roofline& roof) {
+                    const Roofline& roof, const DriverFloor& floor) {
   for (Row& row : rows) {
     if (row.runs) row.runs->summarise(row.r);
     const FamilyScene& fs = scenes[row.scene];
@@ -321,6 +325,8 @@ void derive_figures(std::vector<Row>& rows, const std::vector<FamilyScene>& scen
         *s.build_seconds_warm_disk + s.first_dispatch_seconds_warm_disk.value_or(0.0);
     s.break_even_frames = saving > 0 ? cold / saving : never;
     s.break_even_frames_warm_disk = saving > 0 ? disk / saving : never;
+    if (floor.programs > 0)
+      s.break_even_frames_floor = saving > 0 ? floor.seconds() / saving : never;
     if (s.tiering && s.tiering->generic_frame_seconds && g->end_to_end &&
         g->end_to_end->median > 0) {
       Result::Tiering& t = *s.tiering;
@@ -356,7 +362,10 @@ Json study_header(const Study& s, const DeviceInfo& dev, const std::string& cmdl
       "specialised kernel is not faster; _tiered: (swap frame - specialised frame + the "
       "generic frames' excess over their median while the build ran) / (that median - "
       "specialised frame); _tiered_vs_idle: the same with the median of the generic frames "
-      "shaded after the swap, no build running, in place of that median";
+      "shaded after the swap, no build running, in place of that median; _floor: "
+      "(driver_floor_build_seconds + driver_floor_first_launch_seconds) / (generic - "
+      "specialised median kernel seconds), the break-even that the driver's cost for a "
+      "one-line program alone gives";
   h["cache_dir"] = "clshade " + caches.clshade_dir() + ", PoCL " + caches.pocl_dir();
   h["flop_formula"] = flop_formula_text();
   h["byte_formula"] = byte_formula_text();
@@ -391,7 +400,7 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   const int rounds = opt.warmup + opt.repetitions;
   const std::size_t row_count = 2 * cases.size() * opt.modes.size();
   const std::size_t ceiling_count = dev.has_fp64 ? 3 : 2;
-  Progress progress(scenes.size() + opt.modes.size() * (1 + cases.size()) + ceiling_count +
+  Progress progress(scenes.size() + opt.modes.size() * (1 + cases.size()) + ceiling_count + 1 +
                         (row_count + ceiling_count) * static_cast<std::size_t>(rounds),
                     true);
   Study study{opt, context, samples, scenes, cases, progress};
@@ -404,11 +413,14 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   for (const Mode& mode : opt.modes) add_mode_rows(study, mode, build_shader, refs, outputs, rows);
   std::vector<Ceiling> ceilings = prepare_ceilings(study);
   run_rounds(study, rows, ceilings);
+  // Last, with every build of the run (the helper's included) long finished.
+  progress.step("driver floor: one-line programs");
+  const DriverFloor floor = measure_driver_floor(context, kFloorPrograms);
   progress.finish();
   std::vector<Result> ceiling_rows;
   for (const Ceiling& c : ceilings) ceiling_rows.push_back(c.ok ? c.m->result() : c.failed);
   const Roofline roof = roofline_from(ceiling_rows);
-  derive_figures(rows, scenes, n, roof);
+  derive_figures(rows, scenes, n, roof, floor);
   std::vector<Result> results;
   for (const Row& row : rows) results.push_back(row.r);
   results.insert(results.end(), ceiling_rows.begin(), ceiling_rows.end());
@@ -418,6 +430,9 @@ int run_specialisation(const Options& opt, const std::string& cmdline) {
   info.header["builder_started_ahead"] = builder_start_seconds.has_value();
   info.header["builder_start_seconds"] =
       builder_start_seconds ? Json(*builder_start_seconds) : Json(nullptr);
+  info.header["driver_floor_programs"] = floor.programs;
+  info.header["driver_floor_build_seconds"] = floor.build_seconds;
+  info.header["driver_floor_first_launch_seconds"] = floor.first_launch_seconds;
   info.targets = evaluate_targets(rows, opt.modes);
   emit_run(std::cout, info, results, opt.json, opt.csv, seconds_since(t_start), load_start,
            print_specialisation_table);

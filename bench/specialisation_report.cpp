@@ -1,7 +1,9 @@
 // The --specialisation table: one line per family, mode and kernel, the ceilings, then the
 // Specialise::WhenReady figures.
+#include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <limits>
 
 #include "report.hpp"
 #include "report_format.hpp"
@@ -177,6 +179,26 @@ void print_tiering(std::ostream& os, const std::vector<Result>& results) {
         "  build took from every frame\n";
 }
 
+// The driver's cost for a one-line program, and the break-evens that it alone gives.
+void print_driver_floor(std::ostream& os, const Json& h, const std::vector<Result>& results) {
+  const int programs = h.value("driver_floor_programs", 0);
+  if (programs == 0) return;
+  double lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+  for (const Result& r : results) {
+    if (!r.break_even_frames_floor || std::isinf(*r.break_even_frames_floor)) continue;
+    lo = std::min(lo, *r.break_even_frames_floor);
+    hi = std::max(hi, *r.break_even_frames_floor);
+  }
+  os << "  driver floor: a one-line program costs "
+     << fmt("%.0f", 1e3 * h["driver_floor_build_seconds"].get<double>()) << " ms to build and "
+     << fmt("%.0f", 1e3 * h["driver_floor_first_launch_seconds"].get<double>())
+     << " ms at its\n  first launch (medians of " << programs << ", each new to every cache)";
+  if (hi > 0)
+    os << "; that alone, against the\n  specialised kernels' savings, is a break-even of "
+       << frames(lo) << " to " << frames(hi) << " frames";
+  os << "\n";
+}
+
 }  // namespace
 
 void print_specialisation_table(std::ostream& os, const RunInfo& info,
@@ -186,6 +208,7 @@ void print_specialisation_table(std::ostream& os, const RunInfo& info,
   os << "\n  x generic: kernel-time ratio, generic / specialised, on the same scene;\n"
         "  break-even c/d: frames until the specialised kernel's saving pays for its cold\n"
         "  build (c) or its disk load (d), first dispatch included, when a call waits for it\n";
+  print_driver_floor(os, info.header, results);
   print_tiering(os, results);
   const Json& started = info.header.value("builder_start_seconds", Json(nullptr));
   if (started.is_number())
