@@ -1,6 +1,5 @@
 #include "driver_floor.hpp"
 
-#include <algorithm>
 #include <chrono>
 #include <string>
 #include <vector>
@@ -9,15 +8,6 @@
 #include "timing.hpp"
 
 namespace clshade::bench {
-namespace {
-
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t m = v.size() / 2;
-  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
-}
-
-}  // namespace
 
 DriverFloor measure_driver_floor(Context& context, int programs) {
   const ClHandles cl = cl_handles(context);
@@ -43,8 +33,8 @@ DriverFloor measure_driver_floor(Context& context, int programs) {
   DriverFloor f;
   f.programs = programs;
   if (programs > 0) {
-    f.build_seconds = median(builds);
-    f.first_launch_seconds = median(launches);
+    f.build_seconds = Summary::of(builds).median;
+    f.first_launch_seconds = Summary::of(launches).median;
   }
   return f;
 }
