@@ -97,6 +97,9 @@ def test_malformed_json_and_files(tmp_path):
         clshade.Scene.from_json('{"eye": [0, 0, 0],', source_name="mine.json")
     with pytest.raises(clshade.InputError, match="missing.json"):
         clshade.Scene.load(tmp_path / "missing.json")
+    # A path that never ends is bad input at the size limit, not a MemoryError.
+    with pytest.raises(clshade.InputError, match="/dev/zero: larger than 256 MiB"):
+        clshade.Scene.load("/dev/zero")
     with pytest.raises(TypeError):
         clshade.Scene.load(42)
     with pytest.raises(TypeError, match="Scene.load"):
