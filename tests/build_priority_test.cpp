@@ -131,13 +131,8 @@ TEST(BuildPriority, SetSessionNiceChangesThisSessionsAutogroup) {
   ASSERT_GE(pid, 0);
   if (pid == 0) {
     if (::setsid() < 0) ::_exit(10);
-    NiceChange c = NiceChange::Busy;
-    // Another process may have changed an autogroup within the last 100 ms.
-    for (int i = 0; i < 100 && c == NiceChange::Busy; ++i) {
-      c = set_session_nice(7);
-      if (c == NiceChange::Busy) ::usleep(20000);
-    }
-    if (c != NiceChange::Done) ::_exit(11);
+    // Another process may have changed an autogroup within the last 100 ms: two seconds of tries.
+    if (set_session_nice_retrying(7, 200) != NiceChange::Done) ::_exit(11);
     char line[128] = {};
     const int fd = ::open("/proc/self/autogroup", O_RDONLY);
     const ssize_t n = fd < 0 ? -1 : ::read(fd, line, sizeof line - 1);

@@ -376,12 +376,8 @@ int main(int argc, char** argv) {
       session_nice = n;
       // Only where the kernel has autogroups; a failed change leaves the default.
       // Linux allows one change per 100 ms on the whole machine: another helper's may be recent.
-      clshade::NiceChange c = clshade::NiceChange::Done;
-      for (int i = 0; n > 0 && i < 20; ++i) {
-        c = clshade::set_session_nice(n);
-        if (c != clshade::NiceChange::Busy) break;
-        ::usleep(10000);
-      }
+      const clshade::NiceChange c =
+          n > 0 ? clshade::set_session_nice_retrying(n, 20) : clshade::NiceChange::Done;
       if (c != clshade::NiceChange::Unsupported && a.count("raise-after-ms"))
         grace_ms = std::max(0, std::atoi(a["raise-after-ms"].c_str()));
     }

@@ -25,6 +25,15 @@ constexpr std::chrono::milliseconds kRetryEvery{10};
 constexpr int kTries = 50;  // half a second of retries for one change
 }  // namespace
 
+NiceChange set_session_nice_retrying(int nice, int tries) {
+  NiceChange c = set_session_nice(nice);
+  for (int i = 1; i < tries && c == NiceChange::Busy; ++i) {
+    std::this_thread::sleep_for(kRetryEvery);
+    c = set_session_nice(nice);
+  }
+  return c;
+}
+
 BuildPriority::BuildPriority(int raised_nice, std::chrono::milliseconds grace, Setter set)
     : set_(std::move(set)) {
   if (raised_nice >= kLowest) return;

@@ -26,6 +26,8 @@ enum class NiceChange {
 
 // Sets the nice value of the calling process's autogroup (/proc/self/autogroup).
 NiceChange set_session_nice(int nice);
+// The same, tried again every 10 ms while it is Busy, at most `tries` times in all.
+NiceChange set_session_nice_retrying(int nice, int tries);
 
 // One build: lowers the session at construction, raises it to `raised_nice` once `grace` has
 // passed, from a thread of its own; the destructor (the build is done) stops that thread and
