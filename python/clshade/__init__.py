@@ -205,11 +205,11 @@ def _flag(name, value):
     return bool(value)
 
 
-def _count(name, value, maximum):
+def _count(name, value, maximum, minimum=0):
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Integral):
         raise TypeError(f"{name}: expected an integer, got {type(value).__name__}")
-    if not 0 <= value <= maximum:
-        raise InputError(f"{name}: {value} is outside [0, {maximum}]")
+    if not minimum <= value <= maximum:
+        raise InputError(f"{name}: {value} is outside [{minimum}, {maximum}]")
     return int(value)
 
 
@@ -608,8 +608,8 @@ def demo_gbuffer(width=800, height=600, eye=None):
     """The G-buffer of the demo geometry behind ``clshade render`` (spheres on a ground plane,
     ray cast on the host) seen from `eye` (default: the embedded default scene's eye), as a dict
     like ``read_gbuffer``'s. Material indices refer to ``Scene.embedded("default")``."""
-    w = _count("width", width, 16384)
-    h = _count("height", height, 16384)
+    w = _count("width", width, 16384, minimum=1)
+    h = _count("height", height, 16384, minimum=1)
     if eye is None:
         eye = Scene.embedded("default").to_dict()["eye"]
     xyz = [_number("eye", v) for v in eye]

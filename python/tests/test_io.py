@@ -92,6 +92,17 @@ def test_write_gbuffer_round_trips(tmp_path):
     assert bare["materials"] is None and bare["mask"] is None
 
 
+def test_demo_gbuffer_states_one_range_for_every_bad_size():
+    # The image needs at least one pixel and at most 16384 a side: a size on either side of that
+    # range is refused with the same range in the message, before anything is ray cast.
+    for bad in (0, -3, 16385, 10**6):
+        with pytest.raises(clshade.InputError, match=r"outside \[1, 16384\]"):
+            clshade.demo_gbuffer(bad, 5)
+        with pytest.raises(clshade.InputError, match=r"outside \[1, 16384\]"):
+            clshade.demo_gbuffer(5, bad)
+    assert clshade.demo_gbuffer(1, 1)["positions"].shape == (1, 3)
+
+
 def read_with_oiiotool(path):
     """Every channel of the image as OpenImageIO's command-line tool prints it (a decoder that is
     not clshade's writer): (channel names, (height, width, channels) float64 values, printed
