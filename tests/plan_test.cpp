@@ -26,6 +26,11 @@ std::string options_of(const Scene& scene, bool specialise = true,
   return kernel_config(test::context().device(), o, scene, derive_lights(scene)).build_options();
 }
 
+// The plan the test device gets for `scene` (base_scene() by default) under `o`.
+Plan plan_of(const ShadeOptions& o, const Scene& scene = base_scene()) {
+  return make_plan(test::context().device(), o, scene, derive_lights(scene));
+}
+
 TEST(Plan, SameSceneGivesTheSameOptionsString) {
   EXPECT_EQ(options_of(base_scene()), options_of(base_scene()));
 }
@@ -142,9 +147,8 @@ TEST(Plan, WhenReadySpecialisesNoSceneWithoutLights) {
   const Scene dark(d);
   ShadeOptions o;
   ASSERT_EQ(o.specialise, Specialise::WhenReady);
-  EXPECT_FALSE(kernel_config(test::context().device(), o, dark, derive_lights(dark)).specialised);
-  EXPECT_TRUE(kernel_config(test::context().device(), o, base_scene(), derive_lights(base_scene()))
-                  .specialised);
+  EXPECT_FALSE(plan_of(o, dark).config.specialised);
+  EXPECT_TRUE(plan_of(o).config.specialised);
   EXPECT_NE(options_of(dark).find("-DCLSHADE_SPECIALISED"), std::string::npos);  // Always
 }
 
@@ -159,48 +163,41 @@ TEST(Plan, TheGenericKernelHasNoSceneOptions) {
 
 // 32 samples per work-item are two blocks of OpenCL C's widest vector, float16.
 TEST(Plan, AWidthOf32IsTwoBlocksOf16) {
-  const Scene scene = base_scene();
-  const LightModel lights = derive_lights(scene);
   ShadeOptions o;
   o.shape = KernelShape::Vector;
   o.vector_width = 32;
-  const Plan plan = make_plan(test::context().device(), o, scene, lights);
+  const Plan plan = plan_of(o);
   EXPECT_EQ(plan.config.lanes, 32u);
   const std::string options = plan.options(KernelRole::Plain);
   EXPECT_NE(options.find("-DCLSHADE_LANES=16 "), std::string::npos) << options;
   EXPECT_NE(options.find("-DCLSHADE_BLOCKS=2"), std::string::npos) << options;
   o.vector_width = 16;
-  const std::string one =
-      make_plan(test::context().device(), o, scene, lights).options(KernelRole::Plain);
+  const std::string one = plan_of(o).options(KernelRole::Plain);
   EXPECT_EQ(one.find("CLSHADE_BLOCKS"), std::string::npos) << one;
 }
 
 // A work-item's samples share one tile's light lists: the chosen width never exceeds the tile,
 // and a given one that does is an error.
 TEST(Plan, TheWorkItemFitsInACullTile) {
-  const Scene scene = base_scene();
-  const LightModel lights = derive_lights(scene);
   ShadeOptions o;
   o.shape = KernelShape::Vector;
   o.cull_threshold = 0.01;
   o.cull_tile_size = 16;
-  EXPECT_LE(make_plan(test::context().device(), o, scene, lights).config.lanes, 16u);
+  EXPECT_LE(plan_of(o).config.lanes, 16u);
   o.vector_width = 32;
-  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+  EXPECT_THROW(plan_of(o), InputError);
   o.cull_tile_size = 32;
-  EXPECT_EQ(make_plan(test::context().device(), o, scene, lights).config.lanes, 32u);
+  EXPECT_EQ(plan_of(o).config.lanes, 32u);
 }
 
 TEST(Plan, BadWidthsAndPrecisionCombinationsAreRejected) {
-  const Scene scene = base_scene();
-  const LightModel lights = derive_lights(scene);
   ShadeOptions o;
   o.vector_width = 3;
-  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+  EXPECT_THROW(plan_of(o), InputError);
   o.vector_width = 0;
   o.precision = Precision::Reference;
   o.half_storage = true;
-  EXPECT_THROW(make_plan(test::context().device(), o, scene, lights), InputError);
+  EXPECT_THROW(plan_of(o), InputError);
 }
 
 }  // namespace
