@@ -49,13 +49,14 @@ void check_image_extension(const std::string& path);
 // Throws InputError, naming `flag`, unless `path` ends in .png.
 void check_png_extension(const std::string& flag, const std::string& path);
 
-// Whether an image written to `out_path` carries the `lights` channel: EXR, with --aovs or
-// --cull-threshold.
 // UsageError for --aovs with an output that cannot hold the AOV layers (anything but EXR).
 void check_aovs_output(const Args& args, const std::string& out_path);
 // UsageError when two of the (option, path) pairs name one file: an output written over an
 // input, or two outputs over each other. Paths are compared resolved (links, "..").
 void check_distinct_files(const std::vector<std::pair<std::string, std::string>>& paths);
+
+// Whether an image written to `out_path` carries the `lights` channel: EXR, with --aovs or
+// --cull-threshold.
 bool wants_lights_channel(const Args& args, const std::string& out_path);
 
 // The output arrays of one shading run and the image layers they are written as.
